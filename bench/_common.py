@@ -22,7 +22,7 @@ import numpy as np
 import maglevsim
 
 HERE = Path(__file__).resolve().parent
-KERNELS = Path(maglevsim.__file__).resolve().parent / "solver" / "kernels.py"
+SOLVER = Path(maglevsim.__file__).resolve().parent / "solver"
 
 
 # ---------------------------------------------------------------------------------- machine
@@ -65,18 +65,21 @@ def print_banner(title: str, quick: bool) -> None:
 
 
 def kernels_fingerprint() -> str:
-    """Hash of the kernel source: numba recompiles (and timings include it) when it changes."""
+    """Hash of the solver's sources: numba recompiles (and timings include it) when they change."""
+    h = hashlib.sha256()
     try:
-        return hashlib.sha256(KERNELS.read_bytes()).hexdigest()[:12]
+        for p in sorted(SOLVER.glob("*.py")):
+            h.update(p.read_bytes())
     except OSError:  # pragma: no cover
         return "?"
+    return h.hexdigest()[:12]
 
 
 def warn_if_kernels_changed(before: str) -> None:
-    """Warn on stderr when ``solver/kernels.py`` changed during the benchmark."""
+    """Warn on stderr when the solver's sources changed during the benchmark."""
     after = kernels_fingerprint()
     if after != before:
-        print(f"WARNING: src/maglevsim/solver/kernels.py changed during the run ({before} -> "
+        print(f"WARNING: src/maglevsim/solver/*.py changed during the run ({before} -> "
               f"{after}): some timings may include a numba recompilation", file=sys.stderr)
 
 

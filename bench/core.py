@@ -25,8 +25,9 @@ exceeds 1e-9.
 The table also gives ``flops/step``, a hand count of the floating-point operations of one
 RK4 step of the scalar algorithm (:func:`flops_per_step`, averaged over the timed steps: magnets
 off the guideway do less), and the kernel's achieved GFLOP/s, next to the rate a single core
-reaches on independent 4-wide multiply and add chains (:func:`attainable_gflops`, the
-arithmetic the kernel uses: no FMA), so the reader sees how close to the machine's limit it is.
+reaches on independent scalar multiply and add chains (:func:`attainable_gflops`, the
+arithmetic the kernel uses: separate scalar multiplies and adds), so the reader sees how
+close to the machine's limit it is.
 
 ``--quick`` (smoke test): one partial unit of 300 steps per case, one repetition.
 """
@@ -44,7 +45,8 @@ import numba
 import numpy as np
 
 import maglevsim
-from maglevsim.solver import System, choose_step, kernels, slots_needed
+from maglevsim.solver import System, choose_step, get_scheme, rk4, slots_needed
+from maglevsim.solver.model import MOTION_CONSTANT, Motion, State, build_model, new_history
 
 HERE = Path(__file__).resolve().parent
 HEADER = ("case", "vars", "kernel steps", "kernel steps/s", "kernel ns/var/step", "flops/step",
@@ -96,7 +98,7 @@ def flops_per_step(system: System, n_on: float | None = None, coupled: bool = Tr
     ng = system.n_slots * nm
     nmag = system.offs.size
     n_on = nmag if n_on is None else n_on
-    nnz = system.ay[2].size + system.av[2].size
+    nnz = system.vehicle_model.ay_val.size + system.vehicle_model.av_val.size
     rhs = (2 * nnz + 4 * nmag + n_on * (6 * nm + 2) + (5 * nmag if coupled else 0) + 3 * ng
            + n_on * (2 * nm + 1))
     return 4 * rhs + 3 * 4 * (nv + ng) + 7 * 2 * (nv + ng)
@@ -116,13 +118,14 @@ def magnets_on(bench: Bench, plan) -> float:
 
 
 def attainable_gflops(seconds: float = 0.3) -> float:
-    """GFLOP/s of one core on 12 independent chains ``a = a * m + c`` of 4-wide vectors.
+    """GFLOP/s of one core on 12 independent scalar chains ``a = a * m + c``.
 
-    The operations the kernel issues (separate 4-wide multiplies and adds, no FMA), without
-    its loads, dependencies and bookkeeping: a practical ceiling for it on this machine.
+    The operations the kernel issues (separate scalar multiplies and adds, no FMA), without
+    its loads, dependencies and bookkeeping: a practical ceiling for scalar code on this
+    machine (LLVM may still vectorise some of the kernel's loops).
     """
-    n = 10_000
-    a = np.ones(48)
+    n = 100_000
+    a = np.ones(12)
     _peak_loop(10, a)
     best = np.inf
     t_end = time.perf_counter() + seconds
@@ -132,19 +135,15 @@ def attainable_gflops(seconds: float = 0.3) -> float:
         best = min(best, time.perf_counter() - t)
         if time.perf_counter() > t_end:
             break
-    return 12 * 8 * n / best / 1e9
+    return 12 * 2 * n / best / 1e9
 
 
 @numba.njit  # not cached: this file is also imported under other module names (tests)
 def _peak_loop(n, a):  # pragma: no cover - compiled
-    m = kernels.vbcast(0.999999)
-    c = kernels.vbcast(1e-6)
-    v0, v1, v2, v3 = (kernels.vload(a, 0), kernels.vload(a, 4), kernels.vload(a, 8),
-                      kernels.vload(a, 12))
-    v4, v5, v6, v7 = (kernels.vload(a, 16), kernels.vload(a, 20), kernels.vload(a, 24),
-                      kernels.vload(a, 28))
-    v8, v9, va, vb = (kernels.vload(a, 32), kernels.vload(a, 36), kernels.vload(a, 40),
-                      kernels.vload(a, 44))
+    m = 0.999999
+    c = 1e-6
+    v0, v1, v2, v3, v4, v5, v6, v7, v8, v9, va, vb = (a[0], a[1], a[2], a[3], a[4], a[5], a[6],
+                                                      a[7], a[8], a[9], a[10], a[11])
     for _ in range(n):
         v0 = v0 * m + c
         v1 = v1 * m + c
@@ -159,7 +158,7 @@ def _peak_loop(n, a):  # pragma: no cover - compiled
         va = va * m + c
         vb = vb * m + c
     for j, v in enumerate((v0, v1, v2, v3, v4, v5, v6, v7, v8, v9, va, vb)):
-        kernels.vstore(a, 4 * j, v)
+        a[j] = v
 
 
 # ---------------------------------------------------------------------------------- driving
@@ -186,22 +185,30 @@ def initial_state(system: System) -> tuple[np.ndarray, ...]:
 
 
 class KernelRunner:
-    """``kernels.advance`` with history buffers allocated once (as large as one unit)."""
+    """``rk4.advance`` with history buffers allocated once (as large as one unit)."""
+
+    SCHEMES = ("coupled", "uncoupled", "staggered", "iterated")
 
     def __init__(self, system: System, n_max: int) -> None:
         nv, ns, nm = system.n_vehicle, system.n_slots, system.n_modes
         nmag = system.offs.size
         self.system = system
-        self.params = system.kernel_params()
-        self.hist = (np.empty((n_max, nv)), np.empty((n_max, nv)), np.empty((n_max, nv)),
-                     np.empty((n_max, ns, nm)), np.empty((n_max, ns, nm)),
-                     np.empty((n_max, nmag)), np.empty((n_max, nmag)),
-                     np.empty(n_max, dtype=np.int64))
+        self.n_max = n_max
+        self.hist = new_history(n_max, nv, ns, nm, nmag)
+        self.models = {}
 
     def __call__(self, scheme, n, dt, x0, v, conv_v, y, yd, q, qd) -> int:
-        table = self.system.shape_table(dt, v, x0)
-        return kernels.advance(scheme, n, dt, x0, v, conv_v, y, yd, q, qd, *self.params,
-                               1e-10, 50, *table, *self.hist)
+        key = (scheme, dt, conv_v != 0)
+        if key not in self.models:
+            sys_ = self.system
+            self.models[key] = build_model(
+                sys_.vehicle, sys_.guideway, sys_.n_slots, get_scheme(self.SCHEMES[scheme]),
+                dt, convective=conv_v != 0, vehicle_arrays=sys_.vehicle_model,
+                guideway_arrays=sys_.guideway_model)
+        model = self.models[key]._replace(shapes=self.system.shape_table(dt, v, x0),
+                                          motion=Motion(MOTION_CONSTANT, float(x0), float(v),
+                                                        0.0))
+        return rk4.advance(model, n, State(y, yd, q, qd, np.zeros(0)), self.hist)
 
 
 def release(system: System, b: int, released: int, q: np.ndarray, qd: np.ndarray) -> int:
@@ -390,7 +397,7 @@ def main(argv: list[str] | None = None) -> int:
     print("  + 26 (nv + ng), n_on the mean number of magnets on the guideway); GFLOP/s = "
           "flops/step x kernel steps/s.")
     peak = attainable_gflops(0.05 if args.quick else 0.3)
-    print(f"  attainable on one core with the kernel's arithmetic (4-wide multiplies and adds, "
+    print(f"  attainable on one core with the kernel's arithmetic (scalar multiplies and adds, "
           f"no FMA, 12 independent chains): {peak:.1f} GFLOP/s;")
     print("  the kernel reaches " + ", ".join(f"{r['gflops'] / peak:.0%} of it in {r['name'][:3]}"
                                               for r in rows) + ".")

@@ -1,4 +1,4 @@
-"""Plain NumPy reference of :func:`maglevsim.solver.kernels.advance` (schemes 0 and 1).
+"""Plain NumPy reference of :func:`maglevsim.solver.rk4.advance` (schemes 0 and 1).
 
 Same scheme as the compiled kernel, written the way a NumPy user would write it: a Python loop
 over the steps, everything inside a step vectorised over magnets and modes, dense matrices.
@@ -46,13 +46,13 @@ class NumpyModel:
         self.nmag = system.offs.size
         # dense -M^-1 K and -M^-1 C side by side: y'' = A [y; yd] + grav (+ primary terms)
         self.A = np.hstack([-np.linalg.solve(M, K), -np.linalg.solve(M, C)])
-        self.grav = np.asarray(system.grav, dtype=float)
+        self.grav = np.asarray(system.vehicle_model.grav, dtype=float)
         self.mag = np.asarray(system.mag_dof, dtype=np.int64)
         self.kp = np.asarray(system.kp, dtype=float)
         self.cp = np.asarray(system.cp, dtype=float)
-        self.kpm = np.asarray(system.kpm, dtype=float)
-        self.cpm = np.asarray(system.cpm, dtype=float)
-        self.fstat = np.asarray(system.fstat, dtype=float)
+        self.kpm = np.asarray(system.vehicle_model.kpm, dtype=float)
+        self.cpm = np.asarray(system.vehicle_model.cpm, dtype=float)
+        self.fstat = np.asarray(system.vehicle_model.fstat, dtype=float)
         self.offs = np.asarray(system.offs, dtype=float)
         self.unit_len = float(gw.unit_length)
         self.span = float(gw.span_length)
@@ -60,10 +60,10 @@ class NumpyModel:
         # modal damping and stiffness, repeated over the slots (flat guideway layout)
         self.c2 = np.tile(system.c2, self.ns)
         self.w2 = np.tile(system.w2, self.ns)
-        kind = np.asarray(system.kind)
-        lam = np.asarray(system.lam, dtype=float)
-        amp = np.asarray(system.amp, dtype=float)
-        slam = np.asarray(system.slam, dtype=float)
+        kind = np.asarray(system.guideway_model.kind)
+        lam = np.asarray(system.guideway_model.lam, dtype=float)
+        amp = np.asarray(system.guideway_model.amp, dtype=float)
+        slam = np.asarray(system.guideway_model.slam, dtype=float)
         self.sine = np.flatnonzero(kind == 0)
         self.sym = np.flatnonzero(kind == 1)
         if self.sine.size + self.sym.size != self.nm:
@@ -152,7 +152,7 @@ def advance_numpy(scheme: int, n_steps: int, dt: float, x_front0: float, v: floa
                   system, model: NumpyModel | None = None) -> int:
     """Advance ``(y, yd, q, qd)`` in place by ``n_steps`` classical RK4 steps of ``dt``.
 
-    Same arguments and meaning as :func:`maglevsim.solver.kernels.advance` up to the state
+    Same arguments and meaning as :func:`maglevsim.solver.rk4.advance` up to the state
     arrays, with the parameters taken from ``system`` (a :class:`maglevsim.solver.System`);
     ``model`` may pass a prebuilt :class:`NumpyModel` of it. Only scheme 0 (coupled) and
     1 (uncoupled). Returns the number of steps completed (``< n_steps`` if the state became

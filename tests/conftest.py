@@ -13,7 +13,7 @@ def make_system(case: ms.Case) -> System:
     return System(case.vehicle, case.guideway, slots_needed(case.vehicle, case.guideway))
 
 
-def run_window(case: ms.Case, speed: float, scheme: int, dt: float, t_end: float, *,
+def run_window(case: ms.Case, speed: float, scheme: str, dt: float, t_end: float, *,
                convective: bool = True, start_equilibrium: bool = True, x_front0: float = 0.0,
                iter_tol: float = 1e-12, max_iter: int = 200):
     """Integrate ``case`` from ``x_front0`` for ``t_end`` s (within the first unit crossings).
@@ -28,8 +28,8 @@ def run_window(case: ms.Case, speed: float, scheme: int, dt: float, t_end: float
     q = np.zeros((system.n_slots, gw.n_modes))
     qd = np.zeros_like(q)
     n = int(round(t_end / dt))
-    ch, done = advance_chunk(system, scheme, n, dt, x_front0, speed,
-                             speed if convective else 0.0, y, yd, q, qd, iter_tol, max_iter)
+    ch, done = advance_chunk(system, scheme, n, dt, x_front0, speed, y, yd, q, qd,
+                             convective=convective, iter_tol=iter_tol, max_iter=max_iter)
     assert done == n
     return system, (y, yd, q, qd), ch
 

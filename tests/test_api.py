@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import maglevsim as ms
-from maglevsim.solver import System, choose_step, run_steady, scheme_code, slots_needed
+from maglevsim.solver import System, choose_step, run_steady, slots_needed
 
 
 @pytest.mark.parametrize("make,fragment", [
@@ -64,9 +64,10 @@ def test_divergence_is_detected():
     case = ms.presets.cai_chen(n_modes=2)
     system = System(case.vehicle, case.guideway, slots_needed(case.vehicle, case.guideway))
     step = choose_step(system, 100.0)
-    system.c2[:] = -3000.0  # negative modal damping: exponential growth, overflow in < 1 s
+    # negative modal damping: exponential growth, overflow in < 1 s
+    system.guideway_model.nc2[:] = 3000.0
     with pytest.raises(ms.SimulationDiverged, match="diverged"):
-        run_steady(system, 100.0, scheme_code("coupled"), step, case.solver, np.array([0.5]))
+        run_steady(system, 100.0, "coupled", step, case.solver, np.array([0.5]))
 
 
 def test_solver_does_not_import_plotting_or_cli():

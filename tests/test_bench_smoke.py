@@ -34,7 +34,8 @@ def test_core_quick_runs():
 
 
 def _kernel(system, scheme, n, dt, x0, v, conv_v, y, yd, q, qd):
-    _, done = advance_chunk(system, scheme, n, dt, x0, v, conv_v, y, yd, q, qd)
+    name = ("coupled", "uncoupled")[scheme] if isinstance(scheme, int) else scheme
+    _, done = advance_chunk(system, name, n, dt, x0, v, y, yd, q, qd, convective=conv_v != 0)
     return done
 
 
@@ -66,7 +67,7 @@ def test_numpy_matches_kernel(two_span, scheme, x0):
     numpy_rk4 = _load("numpy_rk4")
     case, system, step = two_span
     assert system.n_modes == 4 and system.n_slots == 2
-    assert set(system.kind.tolist()) == {0, 1}  # both shape kinds exercised
+    assert set(system.guideway_model.kind.tolist()) == {0, 1}  # both shape kinds exercised
     v = 100.0
     start = _state(case, system, seed=int(x0) + scheme)
     ref = tuple(a.copy() for a in start)
@@ -112,7 +113,7 @@ def test_flops_per_step_hand_count():
     case = ms.presets.cai_chen(n_cars=1, n_magnets=1)
     system = System(case.vehicle, case.guideway, slots_needed(case.vehicle, case.guideway))
     nv, nm, ns, nmag = system.n_vehicle, system.n_modes, system.n_slots, system.offs.size
-    nnz = system.ay[2].size + system.av[2].size
+    nnz = system.vehicle_model.ay_val.size + system.vehicle_model.av_val.size
     assert (nv, nm, ns, nmag, nnz) == (2, 10, 1, 1, 8)
     # one right-hand side: vehicle 2 nnz, primary terms 4, interface 6 nm + 2, force 5,
     # guideway 3 ng, force terms 2 nm + 1; per step 4 of them, 3 stage formations (2 flops

@@ -14,10 +14,11 @@ gravity term is what the deflecting beam and the sinking vehicle exchange with i
 import numpy as np
 
 import maglevsim as ms
-from maglevsim.solver.kernels import COUPLED
 from maglevsim.vehicle import GRAVITY
 
 from .conftest import run_window
+
+COUPLED = "coupled"
 
 
 def _energy_and_work(case, speed, dt, t_end):

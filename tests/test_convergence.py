@@ -6,9 +6,10 @@ from scipy.linalg import expm
 
 import maglevsim as ms
 from maglevsim.solver import advance_chunk, rk4_stability_limit
-from maglevsim.solver.kernels import COUPLED
 
 from .conftest import make_system, run_window
+
+COUPLED = "coupled"
 
 
 def test_rk4_order_four_on_an_oscillator():
@@ -30,7 +31,7 @@ def test_rk4_order_four_on_an_oscillator():
         qd = np.zeros_like(q)
         nsteps = int(round(t_end / dt))
         # front magnet far behind the guideway start: the whole run is on the rigid approach
-        advance_chunk(system, COUPLED, nsteps, dt, -1e6, 10.0, 10.0, y, yd, q, qd)
+        advance_chunk(system, COUPLED, nsteps, dt, -1e6, 10.0, y, yd, q, qd)
         z0 = np.concatenate([[0.01, -0.02], [0.0, 0.3]])
         exact = expm(A * t_end) @ z0
         errs.append(np.abs(np.concatenate([y - y_eq, yd]) - exact).max())
@@ -103,19 +104,19 @@ def test_shape_table_matches_direct_evaluation(monkeypatch):
     case = ms.presets.cai_chen_corrected(n_cars=2, n_magnets=4, guideway="two-span", n_modes=6)
     system = make_system(case)
     step = ms.solver.choose_step(system, 120.0)
-    assert system.shape_table(step.dt, 120.0, 0.0)[0]  # aligned: the table is used
+    assert system.shape_table(step.dt, 120.0, 0.0).use  # aligned: the table is used
     runs = []
     orig = system.shape_table
     for use_table in (True, False):
         if not use_table:
             monkeypatch.setattr(system, "shape_table",
-                                lambda *a: (False,) + tuple(orig(*a)[1:]))
+                                lambda *a: orig(*a)._replace(use=False))
         y = case.vehicle.static_equilibrium()
         yd = np.zeros_like(y)
         q = np.zeros((system.n_slots, 6))
         qd = np.zeros_like(q)
         ch, _ = advance_chunk(system, COUPLED, 3 * step.steps_per_unit, step.dt, 0.0, 120.0,
-                              120.0, y, yd, q, qd)
+                              y, yd, q, qd)
         runs.append(np.concatenate([y, yd, q.ravel(), qd.ravel()]))
     np.testing.assert_allclose(runs[0], runs[1], rtol=1e-9, atol=1e-12 * np.abs(runs[1]).max())
 

@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 
 import maglevsim as ms
-from maglevsim.solver.kernels import COUPLED, ITERATED, STAGGERED
 
 from .conftest import run_window
+
+COUPLED, STAGGERED, ITERATED = "coupled", "staggered", "iterated"
 
 
 def test_slow_vehicle_gives_static_deflection():

@@ -9,7 +9,7 @@ import numpy as np
 from .case import Case
 from .errors import ParameterError, check_positive
 from .results import Result
-from .solver import System, choose_step, run_steady, scheme_code, slots_needed
+from .solver import System, choose_step, get_scheme, run_steady, slots_needed
 
 __all__ = ["simulate", "resolve_speed"]
 
@@ -56,17 +56,17 @@ def simulate(case: Case, speed: float | None = None, *, speed_ratio: float | Non
     1.37
     """
     v = resolve_speed(case, speed, speed_ratio)
-    code = scheme_code(coupling)
+    scheme = get_scheme(coupling)
     settings = case.solver
     if dt is not None:
         check_positive("dt", dt)
     step_dt = dt if dt is not None else settings.dt
     system = System(case.vehicle, case.guideway, slots_needed(case.vehicle, case.guideway))
     step = choose_step(system, v, dt=step_dt, convective=settings.convective,
-                       coupled=coupling != "uncoupled")
+                       coupled=scheme.guideway_sees_vehicle)
     gw = case.guideway
     obs = gw.observation_points
-    raw = run_steady(system, v, code, step, settings, obs, progress=progress)
+    raw = run_steady(system, v, scheme, step, settings, obs, progress=progress)
     ch = raw.chunks
     n = sum(c.y.shape[0] for c in ch)
     time = raw.t0 + np.arange(n) * step.dt

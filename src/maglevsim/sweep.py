@@ -54,7 +54,7 @@ from .errors import ParameterError, check_choice, check_int, check_positive
 from .files import atomic_write
 from .results import Result
 from .simulate import simulate
-from .solver import scheme_code
+from .solver import get_scheme
 from .vehicle import GRAVITY
 
 __all__ = ["sweep", "SweepResult", "METRICS", "SCHEDULERS", "CHECKPOINT_FORMAT"]
@@ -565,7 +565,7 @@ def sweep(case: Case, speed: Sequence[float] | np.ndarray | None = None, *,
         directory, before anything runs; and as raised by :func:`maglevsim.simulate`.
     """
     speeds = _speeds(case, speed, speed_ratio)
-    scheme_code(coupling)
+    get_scheme(coupling)
     scheduler = check_choice("scheduler", scheduler, SCHEDULERS)
     workers = check_int("workers", workers, 1, 4096)
     if scheduler == "dask" and workers != 1:

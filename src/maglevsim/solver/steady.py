@@ -25,8 +25,19 @@ import numpy as np
 
 from ..case import SolverSettings
 from ..errors import SimulationDiverged
-from . import kernels
+from . import rk4
 from .decay import free_decay_peak
+from .model import (
+    MOTION_ACCELERATING,
+    MOTION_CONSTANT,
+    Extensions,
+    Model,
+    Motion,
+    State,
+    build_model,
+    new_history,
+)
+from .schemes import Scheme, get_scheme
 from .system import System, units_behind
 from .timestep import StepChoice
 
@@ -43,6 +54,8 @@ class Chunk:
     force: np.ndarray  # (n, n_magnets)
     u: np.ndarray  # (n, n_magnets)
     passes: np.ndarray  # (n,)
+    e: np.ndarray  # (n, n_extra)
+    probe: np.ndarray  # (n, n_slots, n_probes, 3)
 
 
 @dataclass
@@ -94,29 +107,39 @@ def _restore_state(z, y, yd, q, qd, b, ns, y_ref, disp_scale, vel_scale, pitch_d
     qd[order] = (z[k + ns * nm:] * vel_scale).reshape(ns, nm)
 
 
-def advance_chunk(system: System, scheme: int, n_steps: int, dt: float, x_front0: float,
-                  speed: float, conv_v: float, y: np.ndarray, yd: np.ndarray, q: np.ndarray,
-                  qd: np.ndarray, iter_tol: float = 1e-10,
-                  max_iter: int = 50) -> tuple[Chunk, int]:
-    """Advance ``(y, yd, q, qd)`` in place by ``n_steps`` steps; return the histories.
+def advance_chunk(system: System, scheme: Scheme | str, n_steps: int, dt: float,
+                  x_front0: float, speed: float, y: np.ndarray, yd: np.ndarray, q: np.ndarray,
+                  qd: np.ndarray, *, convective: bool = True, iter_tol: float = 1e-10,
+                  max_iter: int = 50, model: Model | None = None, e: np.ndarray | None = None,
+                  accel: float = 0.0) -> tuple[Chunk, int]:
+    """Advance ``(y, yd, q, qd)`` (and the extra states ``e``) in place by ``n_steps`` steps.
 
-    ``x_front0`` is the front magnet's position at the start (m); ``q`` has shape
-    (n_slots, n_modes). Returns the :class:`Chunk` and the number of steps completed (fewer
-    than ``n_steps`` if the state became non-finite).
+    ``x_front0`` is the front magnet's position at the start (m), ``speed`` its speed (m/s),
+    ``accel`` its acceleration (m/s^2; non-zero: positions ``x0 + v t + a t^2 / 2`` and the
+    shapes evaluated at them); ``q`` has shape (n_slots, n_modes). ``model`` is the run's
+    :class:`~.model.Model` (:func:`~.model.build_model`; built here with the no-op extensions
+    when not given). Returns the :class:`Chunk` and the number of steps completed (fewer than
+    ``n_steps`` if the state became non-finite).
     """
+    sch = get_scheme(scheme)
+    if model is None:
+        model = build_model(system.vehicle, system.guideway, system.n_slots, sch, dt,
+                            convective=convective, iter_tol=iter_tol, max_iter=max_iter,
+                            vehicle_arrays=system.vehicle_model,
+                            guideway_arrays=system.guideway_model)
     nv, (ns, nm), nmag = y.size, q.shape, system.vehicle.n_magnets_total
-    n = n_steps
-    ch = Chunk(
-        y=np.empty((n, nv)), yd=np.empty((n, nv)), ydd=np.empty((n, nv)),
-        q=np.empty((n, ns, nm)), qd=np.empty((n, ns, nm)),
-        force=np.empty((n, nmag)), u=np.empty((n, nmag)),
-        passes=np.empty(n, dtype=np.int64),
-    )
-    table = system.shape_table(dt, speed, x_front0)
-    done = kernels.advance(scheme, n, dt, x_front0, speed, conv_v, y, yd, q, qd,
-                           *system.kernel_params(), iter_tol, max_iter, *table,
-                           ch.y, ch.yd, ch.ydd, ch.q, ch.qd, ch.force, ch.u, ch.passes)
-    return ch, done
+    e = np.zeros(nmag * model.extra.per_magnet) if e is None else e
+    h = new_history(n_steps, nv, ns, nm, nmag, e.size, model.probes.n)
+    if accel == 0.0:
+        shapes = system.shape_table(dt, speed, x_front0)
+        motion = Motion(MOTION_CONSTANT, float(x_front0), float(speed), 0.0)
+    else:
+        shapes = model.shapes._replace(use=False)
+        motion = Motion(MOTION_ACCELERATING, float(x_front0), float(speed), float(accel))
+    done = rk4.advance(model._replace(shapes=shapes, motion=motion), n_steps,
+                       State(y, yd, q, qd, e), h)
+    return Chunk(y=h.y, yd=h.yd, ydd=h.ydd, q=h.q, qd=h.qd, force=h.force, u=h.u,
+                 passes=h.passes, e=h.e, probe=h.probe), done
 
 
 _ANDERSON_MEMORY = 30
@@ -143,10 +166,16 @@ def _anderson(xs: list[np.ndarray], fs: list[np.ndarray]) -> np.ndarray | None:
     return z
 
 
-def run_steady(system: System, speed: float, scheme: int, step: StepChoice,
+def run_steady(system: System, speed: float, scheme: Scheme | str, step: StepChoice,
                settings: SolverSettings, obs_xi: np.ndarray,
-               progress: Callable[[int, int, float], None] | None = None) -> SteadyRun:
-    """Run unit after unit to the steady state; return the last unit's passage."""
+               progress: Callable[[int, int, float], None] | None = None,
+               extensions: Extensions | None = None) -> SteadyRun:
+    """Run unit after unit to the steady state; return the last unit's passage.
+
+    ``extensions`` (:class:`~.model.Extensions`) fills the kernel's extension points 1, 2, 3
+    and 5 (default: the passive model).
+    """
+    sch = get_scheme(scheme)
     veh, gw = system.vehicle, system.guideway
     ns = system.n_slots
     nv, nm = veh.n_dof, gw.n_modes
@@ -166,7 +195,11 @@ def run_steady(system: System, speed: float, scheme: int, step: StepChoice,
     yd = np.zeros(nv)
     q = np.zeros((ns, nm))
     qd = np.zeros((ns, nm))
-    conv_v = speed if settings.convective else 0.0
+    model = build_model(veh, gw, ns, sch, dt, convective=settings.convective,
+                        iter_tol=settings.iter_tol, max_iter=settings.max_iter,
+                        extensions=extensions, vehicle_arrays=system.vehicle_model,
+                        guideway_arrays=system.guideway_model)
+    e = np.zeros(veh.n_magnets_total * model.extra.per_magnet)
     lever = 0.5 * veh.car_length
 
     window: deque[Chunk] = deque(maxlen=None if settings.keep_history else n_window)
@@ -186,8 +219,8 @@ def run_steady(system: System, speed: float, scheme: int, step: StepChoice,
     last_unit = -1
     b = 0
     while b < settings.max_units:
-        ch, done = advance_chunk(system, scheme, n, dt, b * Lu, speed, conv_v, y, yd, q, qd,
-                                 settings.iter_tol, settings.max_iter)
+        ch, done = advance_chunk(system, sch, n, dt, b * Lu, speed, y, yd, q, qd, model=model,
+                                 e=e)
         steps += n
         if done < n or not all(np.isfinite(a).all() and np.abs(a).max(initial=0.0) < _RUNAWAY
                                for a in (y, yd, q, qd)):
@@ -244,7 +277,6 @@ def run_steady(system: System, speed: float, scheme: int, step: StepChoice,
         raise SimulationDiverged("no unit was released: max_units too small")  # pragma: no cover
     n_first = last_unit  # the window holds chunks last_unit .. b-1 when aligned
     t0 = (b - len(window)) * Lu / speed
-    rhs_per_step = 4
     return SteadyRun(
         t0=t0,
         chunks=list(window),
@@ -257,7 +289,7 @@ def run_steady(system: System, speed: float, scheme: int, step: StepChoice,
         converged=converged,
         change_history=np.array(changes),
         extrapolations=extrapolations,
-        rhs_evals=rhs_per_step * (passes_total if scheme >= 2 else steps),
+        rhs_evals=sch.rhs_per_pass * passes_total,
         passes_total=passes_total,
         passes_max=passes_max,
         steps=steps,

@@ -1,4 +1,5 @@
-"""The flat arrays a kernel needs, built once per run from a vehicle and a guideway."""
+"""A vehicle on a guideway as the solver sees it: its kernel models, shape tables and the
+frozen-position state matrix of the stability check."""
 
 from __future__ import annotations
 
@@ -6,10 +7,13 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import sparse
 
 from ..guideway import Guideway
 from ..vehicle import GRAVITY, Vehicle
+from .model import ShapeTable, guideway_model, vehicle_model
+
+#: longest shape table (rows) kept; beyond it the shapes are evaluated at each stage
+MAX_TABLE_ROWS = 4_000_000
 
 
 def slots_needed(vehicle: Vehicle, guideway: Guideway) -> int:
@@ -30,7 +34,10 @@ def units_behind(vehicle: Vehicle, guideway: Guideway) -> int:
 
 @dataclass
 class System:
-    """Kernel arrays for one vehicle on one guideway (all SI)."""
+    """One vehicle on one guideway held in ``n_slots`` slots (all SI).
+
+    ``vehicle_model`` and ``guideway_model`` are the kernel containers (:mod:`.model`).
+    """
 
     vehicle: Vehicle
     guideway: Guideway
@@ -39,29 +46,19 @@ class System:
     def __post_init__(self) -> None:
         veh, gw = self.vehicle, self.guideway
         M, C, K = veh.matrices()
-        minv = 1.0 / np.diag(M)
-        Ay = sparse.csr_matrix(-(minv[:, None] * K))
-        Av = sparse.csr_matrix(-(minv[:, None] * C))
-        self.ay = (Ay.indptr.astype(np.int64), Ay.indices.astype(np.int64), Ay.data.copy())
-        self.av = (Av.indptr.astype(np.int64), Av.indices.astype(np.int64), Av.data.copy())
-        self.grav = veh.gravity_load() * minv
+        # what frozen_matrix (the stability check) reads
         self.mag_dof = veh.magnet_dof.astype(np.int64)
         nmag = veh.n_magnets_total
         self.kp = np.full(nmag, veh.primary_stiffness)
         self.cp = np.full(nmag, veh.primary_damping)
-        self.kpm = self.kp / veh.magnet_mass
-        self.cpm = self.cp / veh.magnet_mass
-        self.fstat = veh.static_magnet_forces()
         self.offs = veh.magnet_offsets.astype(float)
         md = gw.modes
-        self.kind = md.kind
-        self.lam = md.lam
-        self.amp = md.amp
-        self.slam = np.sin(md.lam)
         self.w2 = md.freq_rad**2
         self.c2 = 2.0 * md.damping_ratio * md.freq_rad
         self.inv_ml = 1.0 / (gw.mass_per_length * gw.span_length)
         self.M, self.C, self.K = M, C, K
+        self.vehicle_model = vehicle_model(veh)
+        self.guideway_model = guideway_model(gw, self.n_slots)
         self._table_key: tuple | None = None
         self._table: tuple = ()
 
@@ -73,23 +70,21 @@ class System:
     def n_modes(self) -> int:
         return self.guideway.n_modes
 
-    def shape_table(self, dt: float, speed: float, x_front0: float) -> tuple:
-        """Shape table arguments of :func:`kernels.advance` (``use_table, h0, moff, ...``).
+    def shape_table(self, dt: float, speed: float, x_front0: float) -> ShapeTable:
+        """The :class:`~.model.ShapeTable` of a kernel call.
 
         When the front position, every magnet offset and the unit length are whole numbers of
         half steps ``v dt / 2`` (the aligned steps :func:`choose_step` prefers), every stage
         position of every magnet lies on that grid: the shapes are tabulated once on it, by
         :meth:`Guideway.shapes`, and looked up in the kernel. Otherwise the kernel evaluates
-        them at each stage (the returned flag is False).
+        them at each stage (``use`` is False).
 
-        Returns ``(use_table, h0, moff, two_n, tab_phi, tab_dphi)``: the front magnet's start
-        and the magnet offsets in half steps, the unit length in half steps, and the shapes and
-        slopes on the grid, shape ``(two_n + 1, padded_modes)`` (the columns past ``n_modes``
-        are zero: the kernel reads 4 modes at a time).
+        The table holds the front magnet's start and the magnet offsets in half steps, the
+        unit length in half steps, and the shapes and slopes on the grid, shape
+        ``(two_n + 1, n_modes)``.
         """
         half = 0.5 * speed * dt
         gw = self.guideway
-        nmp = self.padded_modes
 
         def whole(a):
             a = np.asarray(a, dtype=float) / half
@@ -99,33 +94,17 @@ class System:
         ok_f, h0 = whole(x_front0)
         ok_m, moff = whole(self.offs)
         two_n = int(two_n)
-        if not (ok_u and ok_f and ok_m) or two_n > 4_000_000:
-            empty = np.zeros((1, nmp))
-            return (False, 0, np.zeros(self.offs.size, dtype=np.int64), 1, empty, empty)
+        if not (ok_u and ok_f and ok_m) or two_n > MAX_TABLE_ROWS:
+            empty = np.zeros((1, self.n_modes))
+            return ShapeTable(False, 0, np.zeros(self.offs.size, dtype=np.int64), 1, empty,
+                              empty)
         key = (two_n, gw.unit_length)
         if self._table_key != key:
             phi, dphi = gw.shapes(np.arange(two_n + 1) * (gw.unit_length / two_n))
-            self._table = (self._padded_columns(phi.T), self._padded_columns(dphi.T))
+            self._table = (np.ascontiguousarray(phi.T), np.ascontiguousarray(dphi.T))
             self._table_key = key
-        return (True, int(h0), moff, two_n, *self._table)
-
-    @property
-    def padded_modes(self) -> int:
-        """Modes per unit rounded up to a multiple of 4 (the kernel's vector width)."""
-        return -(-self.n_modes // 4) * 4
-
-    def _padded_columns(self, a: np.ndarray) -> np.ndarray:
-        """``a`` (rows x n_modes) with zero columns up to :attr:`padded_modes`, C order."""
-        out = np.zeros((a.shape[0], self.padded_modes))
-        out[:, :a.shape[1]] = a
-        return out
-
-    def kernel_params(self) -> tuple:
-        """Arguments of :func:`kernels.advance` after the state arrays, in order."""
-        gw = self.guideway
-        return (self.offs, gw.unit_length, gw.span_length, self.kind, self.lam, self.amp,
-                self.slam, self.w2, self.c2, self.inv_ml, *self.ay, *self.av, self.grav,
-                self.mag_dof, self.kp, self.cp, self.kpm, self.cpm, self.fstat)
+        return ShapeTable(True, int(h0), np.ascontiguousarray(moff, dtype=np.int64), two_n,
+                          *self._table)
 
     def frozen_matrix(self, x_front: float, speed: float, convective: bool = True,
                       coupled: bool = True) -> np.ndarray:
