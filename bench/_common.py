@@ -184,4 +184,4 @@ def fmt_list(values: Sequence[float], spec: str = ".3g") -> str:
 def state_vars(result: maglevsim.Result) -> int:
     """State variables of a run: ``2 (n_vehicle_dof + n_slots n_modes)``."""
     nv = len(result.dof_labels)
-    return 2 * (nv + int(result.extra["n_slots"]) * result.case.guideway.n_modes)
+    return 2 * (nv + int(result.n_slots) * result.case.guideway.n_modes)

@@ -76,7 +76,7 @@ def child(n_cars: int, n_magnets: int, units: int) -> dict:
     arrays = sum(v.nbytes for f in dataclasses.fields(res)
                  if isinstance(v := getattr(res, f.name), np.ndarray))
     veh = case.vehicle
-    ns = int(res.extra["n_slots"])
+    ns = int(res.n_slots)
     nv, nm, nmag = veh.n_dof, case.guideway.n_modes, res.magnet_force.shape[0]
     # run_steady keeps 1 + ceil(D / L_u) = n_slots chunks; one chunk per unit period holds
     # y, yd, ydd (nv), q, qd (n_slots x n_modes), force, u (n_magnets) and passes per step

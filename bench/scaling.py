@@ -93,7 +93,7 @@ def measure(case: ms.Case, repeat: int, budget: float = 6.0) -> dict:
     if res.steady_state or res.units_simulated != case.solver.max_units:
         raise RuntimeError("the run stopped early")  # pragma: no cover
     nvar = state_vars(res)
-    best.update(vars=nvar, steps=res.steps, n_slots=int(res.extra["n_slots"]),
+    best.update(vars=nvar, steps=res.steps, n_slots=int(res.n_slots),
                 n_dof=len(res.dof_labels), n_mag=res.magnet_force.shape[0],
                 ns_var_step=1e9 * best["total"] / (nvar * res.steps),
                 kernel_ns=1e9 * best["kernel"] / (nvar * res.steps))

@@ -98,7 +98,7 @@ def main(argv: list[str] | None = None) -> int:
     for label, case, kw in cases(args.quick):
         t_plain, plain = run(case, kw, False, max_units, repeat)
         t_acc, acc = run(case, kw, True, max_units, repeat)
-        yp, ya = plain.peak_deflection, acc.peak_deflection
+        yp, ya = plain.max_deflection, acc.max_deflection
         diff = float(np.max(np.abs(yp - ya) / np.abs(yp)))
         both = plain.steady_state and acc.steady_state
         conv = "yes" if both else (f"plain {'yes' if plain.steady_state else 'NO'}, "

@@ -81,7 +81,7 @@ def _point(task: tuple[str, str, float]) -> tuple[int, bool, list[float]]:
     """One point for the shared pool (module level: sent to the workers by reference)."""
     guideway, coupling, ratio = task
     res = ms.simulate(make_case(guideway), speed_ratio=ratio, coupling=coupling)
-    return res.units_simulated, res.steady_state, [float(p) for p in res.peak_deflection]
+    return res.units_simulated, res.steady_state, [float(p) for p in res.max_deflection]
 
 
 def run_shared_pool(ratios: np.ndarray, workers: int) -> list[tuple[int, bool, list[float]]]:

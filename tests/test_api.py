@@ -39,15 +39,39 @@ def test_summary_has_the_documented_keys_and_no_nan():
                                           n_modes=4), speed=100.0)
     s = res.summary()
     for key in ("speed", "speed_ratio", "critical_speed", "static_deflection",
-                "max_deflection_ratio", "max_car_accel", "car_accel_peak_to_peak",
-                "max_magnet_accel", "units_simulated", "steady_state", "dt", "coupling"):
+                "max_deflection_ratio", "max_car_acceleration", "car_acceleration_peak_to_peak",
+                "max_magnet_acceleration", "units_simulated", "steady_state", "dt", "coupling"):
         assert key in s
-    assert set(s["max_deflection_ratio"]) == {"0.5", "1.5"}
-    assert len(s["car_accel_peak_to_peak"]) == 2
+    assert set(s["max_deflection_ratio"]) == {0.5, 1.5}  # xi as floats; "0.5" in JSON
+    assert len(s["car_acceleration_peak_to_peak"]) == 2
     for arr in (res.displacement, res.acceleration, res.unit_modal, res.magnet_force):
         assert np.all(np.isfinite(arr))
     assert res.displacement.shape == (2 + 4, res.time.size)  # time is the last axis
     assert res.speed_ratio == pytest.approx(100.0 / res.critical_speed)
+
+
+#: every key of Result.summary() (= `maglevsim run --json`) before the vocabulary became one
+JSON_KEYS_BEFORE = {
+    "speed", "speed_ratio", "critical_speed", "crossing_frequency", "static_deflection",
+    "max_deflection", "max_deflection_ratio", "max_car_accel", "max_car_accel_g",
+    "car_accel_peak_to_peak", "max_magnet_accel", "max_magnet_accel_g", "units_simulated",
+    "steady_state", "dt", "dt_criterion", "coupling", "n_cars", "n_magnets", "guideway",
+    "n_modes", "extrapolations", "rhs_evals", "passes_max", "passes_mean"}
+
+
+def test_json_keys_are_only_ever_added():
+    import json
+
+    res = ms.simulate(ms.presets.cai_chen(n_modes=3, guideway="two-span"), speed=100.0,
+                      coupling="uncoupled")
+    doc = json.loads(json.dumps(res.summary()))
+    assert JSON_KEYS_BEFORE <= set(doc)
+    assert set(doc["max_deflection_ratio"]) == {"0.5", "1.5"}  # as before: f"{xi:g}"
+    from maglevsim import schema
+
+    for old, new in schema.JSON_ALIASES.items():
+        assert doc[old] == doc[new]
+    assert doc["message"] == res.solver.message
 
 
 def test_peak_includes_free_vibration_after_exit():
@@ -57,7 +81,7 @@ def test_peak_includes_free_vibration_after_exit():
     w = np.abs(res.deflection(0.5)[0])
     n_pass = res.time.size
     assert w[n_pass:].max() > w[:n_pass].max()
-    assert res.peak_deflection[0] == pytest.approx(w.max(), rel=1e-6)
+    assert res.max_deflection[0] == pytest.approx(w.max(), rel=1e-6)
 
 
 def test_divergence_is_detected():

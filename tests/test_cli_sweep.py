@@ -95,7 +95,7 @@ def test_sweep_with_dask(tmp_path):
     assert io.load(tmp_path / "s.nc") == serial
 
 
-@pytest.mark.parametrize("kind", ["deflection_ratio", "car_accel", "magnet_accel"])
+@pytest.mark.parametrize("kind", ["deflection_ratio", "car_acceleration", "magnet_acceleration"])
 def test_plot_a_sweep_file(sweep_file, tmp_path, kind):
     _, out, _ = sweep_file
     fig = tmp_path / f"{kind}.png"
@@ -195,8 +195,8 @@ BAD = [
      "Invalid value for '--coupling'"),
     ("unknown sweep plot kind", ["plot", "{sweep}", "--kind", "car_acel", "--out",
                                  "{tmp}/f.png"],
-     "--kind='car_acel' is not allowed: expected one of 'deflection_ratio', 'car_accel', "
-     "'magnet_accel', 'comfort' for a sweep file (did you mean 'car_accel'?)"),
+     "--kind='car_acel' is not allowed: expected one of 'deflection_ratio', 'car_acceleration', "
+     "'magnet_acceleration', 'comfort' for a sweep file (did you mean 'car_acceleration'?)"),
     ("result kind for a sweep", ["plot", "{sweep}", "--kind", "midspan_deflection", "--out",
                                  "{tmp}/f.png"], "for a sweep file"),
     ("plot missing file", ["plot", "{tmp}/none.nc", "--out", "{tmp}/f.png"],

@@ -45,7 +45,7 @@ def test_rk4_stability_limits():
 
 @pytest.mark.parametrize("n_cars,n_magnets,guideway", [(1, 1, "single"), (2, 8, "single"),
                                                        (1, 2, "two-span")])
-def test_halving_dt_changes_peak_deflection_little(n_cars, n_magnets, guideway):
+def test_halving_dt_changes_max_deflection_little(n_cars, n_magnets, guideway):
     # stated tolerance: halving the automatic step changes Y_g by < 1e-4 relative
     case = ms.presets.cai_chen_corrected(n_cars, n_magnets, guideway)
     a = ms.simulate(case, speed_ratio=0.5)
@@ -58,7 +58,7 @@ def test_halving_dt_changes_peak_deflection_little(n_cars, n_magnets, guideway):
 
 
 @pytest.mark.parametrize("guideway", ["single", "two-span"])
-def test_doubling_modes_changes_peak_deflection_little(guideway):
+def test_doubling_modes_changes_max_deflection_little(guideway):
     # stated tolerance: 10 -> 20 modes changes Y_g by < 1e-3 relative (the deflection series
     # converges like n^-3 to n^-4)
     case = ms.presets.cai_chen_corrected(guideway=guideway)
@@ -78,7 +78,7 @@ def test_steady_state_is_periodic():
     assert acc.steady_state and plain.steady_state
     assert acc.units_simulated < plain.units_simulated
     np.testing.assert_allclose(acc.unit_peaks[-1], acc.unit_peaks[-2], rtol=1e-4)
-    np.testing.assert_allclose(acc.peak_deflection, plain.peak_deflection, rtol=1e-5)
+    np.testing.assert_allclose(acc.max_deflection, plain.max_deflection, rtol=1e-5)
     ca, cp = np.abs(acc.car_acceleration).max(), np.abs(plain.car_acceleration).max()
     assert ca == pytest.approx(cp, rel=1e-4)
 
@@ -88,7 +88,7 @@ def test_zero_initial_conditions_reach_the_same_steady_state():
     eq = ms.simulate(case, speed=100.0)
     rest = ms.simulate(case.with_solver(start="rest"), speed=100.0)
     assert rest.steady_state
-    np.testing.assert_allclose(rest.peak_deflection, eq.peak_deflection, rtol=1e-4)
+    np.testing.assert_allclose(rest.max_deflection, eq.max_deflection, rtol=1e-4)
 
 
 def test_window_runner_matches_driver():

@@ -8,6 +8,7 @@ file must give back the very numbers that were saved.
 import dataclasses
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -47,12 +48,12 @@ def sweep_result():
 
 
 def test_result_dataset_layout(result):
-    ds = result.to_xarray()
+    ds = io.to_xarray(result)
     assert ds["displacement"].dims == ("dof", "time")
     assert ds["acceleration"].dims == ("dof", "time")
     assert ds["magnet_force"].dims == ("magnet", "time")
     assert ds["unit_modal"].dims == ("mode", "unit_time")
-    assert ds["peak_deflection"].dims == ("xi",)
+    assert ds["max_deflection"].dims == ("xi",)
     assert list(ds["dof"].values) == list(result.dof_labels)
     assert ds.sizes["magnet"] == result.magnet_force.shape[0]
     for name in (*ds.data_vars, *ds.coords):
@@ -63,12 +64,14 @@ def test_result_dataset_layout(result):
     assert ds.attrs["speed"] == result.speed
     from maglevsim.config import case_to_toml
     assert ds.attrs["case_toml"] == case_to_toml(result.case)
-    assert np.array_equal(ds["peak_deflection_ratio"].values,
-                          result.peak_deflection / result.static_deflection)
+    assert np.array_equal(ds["max_deflection_ratio"].values,
+                          result.max_deflection / result.static_deflection)
 
 
 def test_result_round_trip_in_memory(result):
-    assert_results_equal(ms.Result.from_xarray(result.to_xarray()), result)
+    back = io.from_xarray(io.to_xarray(result))
+    assert_results_equal(back, result)
+    assert back == result
 
 
 def test_result_save_load(result, tmp_path):
@@ -77,6 +80,7 @@ def test_result_save_load(result, tmp_path):
     back = io.load(path)
     assert isinstance(back, ms.Result)
     assert_results_equal(back, result)
+    assert back == result
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.nc"]  # no temp file left
     with xr.open_dataset(path, engine="h5netcdf") as ds:  # a plain netCDF-4 file
         assert ds["displacement"].shape == result.displacement.shape
@@ -91,13 +95,13 @@ def test_a_file_can_be_rerun(result, tmp_path):
 
 
 def test_sweep_dataset_layout(sweep_result):
-    ds = sweep_result.to_xarray()
+    ds = io.to_xarray(sweep_result)
     assert ds["max_deflection_ratio"].dims == ("speed", "xi")
-    assert ds["car_accel_peak_to_peak"].dims == ("speed", "car")
-    assert ds["max_car_accel"].dims == ("speed",)
+    assert ds["car_acceleration_peak_to_peak"].dims == ("speed", "car")
+    assert ds["max_car_acceleration"].dims == ("speed",)
     assert set(ds.sizes) >= {"speed", "xi", "car"}
     assert np.array_equal(ds["speed_ratio"].values, sweep_result.speed_ratio)
-    assert ds["max_car_accel"].attrs["units"] == "m/s^2"
+    assert ds["max_car_acceleration"].attrs["units"] == "m/s^2"
     for name in (*ds.data_vars, *ds.coords):
         assert "units" in ds[name].attrs and ds[name].attrs["long_name"], name
     assert ds.attrs["coupling"] == "uncoupled"
@@ -107,15 +111,16 @@ def test_sweep_dataset_layout(sweep_result):
 
 
 def test_sweep_round_trip(sweep_result, tmp_path):
-    assert SweepResult.from_xarray(sweep_result.to_xarray()) == sweep_result
+    assert io.from_xarray(io.to_xarray(sweep_result)) == sweep_result
     path = tmp_path / "sweep.nc"
     io.save(sweep_result, path)
     back = io.load(path)
     assert isinstance(back, SweepResult)
     assert back == sweep_result
     assert back.case == sweep_result.case
-    for name in ("speed", "max_deflection", "max_car_accel", "car_accel_peak_to_peak",
-                 "units_simulated", "steady_state", "max_car_accel_car_idx"):
+    for name in ("speed", "max_deflection", "max_car_acceleration",
+                 "car_acceleration_peak_to_peak", "units_simulated", "steady_state",
+                 "max_car_acceleration_car_idx"):
         assert getattr(back, name).dtype == getattr(sweep_result, name).dtype, name
     assert back.dt_criterion == sweep_result.dt_criterion
     assert np.array_equal(back.extra["car_rms"], sweep_result.extra["car_rms"])
@@ -152,7 +157,7 @@ def test_load_refuses_other_files(tmp_path):
 
 
 def test_newer_format_is_refused(sweep_result):
-    ds = sweep_result.to_xarray()
+    ds = io.to_xarray(sweep_result)
     ds.attrs["maglevsim_format"] = io.FORMAT + 1
     with pytest.raises(ParameterError, match="upgrade maglevsim"):
         io.from_xarray(ds)
@@ -164,8 +169,78 @@ def test_save_refuses_other_objects(tmp_path):
 
 
 def test_results_module_imports_neither_xarray_nor_config():
-    code = ("import sys, maglevsim.results, maglevsim.sweep; "
+    code = ("import sys, maglevsim.schema, maglevsim.results, maglevsim.sweep; "
             "print('xarray' in sys.modules, 'maglevsim.config' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120, check=True)
     assert out.stdout.split() == ["False", "False"]
+
+
+def test_results_and_sweep_do_not_import_io():
+    """No circle results -> io -> results: neither module refers to io, even lazily."""
+    import ast
+
+    import maglevsim
+
+    src = Path(maglevsim.__file__).parent
+    for name in ("results.py", "sweep.py", "schema.py"):
+        tree = ast.parse((src / name).read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom):
+                mods = [node.module or ""] + [a.name for a in node.names]
+                assert "io" not in mods and node.module != "maglevsim.io", name
+
+
+# ---------------------------------------------------------------------------------- layout 1
+# tests/data/format1-*.nc were written by maglevsim at commit 0ec4857 (layout 1: names such as
+# peak_deflection and max_car_accel, the step facts in extra_json) with
+#   case = ms.presets.cai_chen(n_cars=2, n_magnets=1, n_modes=3, guideway="two-span")
+#   io.save(ms.simulate(case, speed_ratio=0.3, coupling="uncoupled"), "format1-result.nc")
+#   io.save(sweep(case, speed_ratio=[0.3, 0.5], coupling="uncoupled", metrics=car_rms), ...)
+# with car_rms(res) = {"car_rms": rms of res.car_acceleration over time, per car}.
+DATA = Path(__file__).parent / "data"
+OLD_CASE = ms.presets.cai_chen(n_cars=2, n_magnets=1, n_modes=3, guideway="two-span")
+
+
+def test_a_layout_1_result_file_still_loads():
+    with xr.open_dataset(DATA / "format1-result.nc", engine="h5netcdf") as raw:
+        assert raw.attrs["maglevsim_format"] == 1 and "peak_deflection" in raw
+        stored = raw["peak_deflection"].values
+    old = io.load(DATA / "format1-result.nc")
+    assert isinstance(old, ms.Result) and old.case == OLD_CASE
+    assert np.array_equal(old.max_deflection, stored)
+    new = ms.simulate(OLD_CASE, speed_ratio=0.3, coupling="uncoupled")
+    for name in ("time", "displacement", "acceleration", "magnet_force", "unit_modal",
+                 "max_deflection", "unit_peaks"):
+        assert np.array_equal(getattr(old, name), getattr(new, name)), name
+    assert old.deflection_ratio == new.deflection_ratio
+    assert old.solver.dt == new.solver.dt and old.solver.dt_aligned == new.solver.dt_aligned
+    assert old.solver.n_slots == new.solver.n_slots
+    assert old.solver.message == new.solver.message == "steady state after 10 units"
+
+
+def test_a_layout_1_sweep_file_still_loads():
+    with xr.open_dataset(DATA / "format1-sweep.nc", engine="h5netcdf") as raw:
+        assert raw.attrs["maglevsim_format"] == 1 and "max_car_accel" in raw
+        stored = raw["max_car_accel"].values
+    old = io.load(DATA / "format1-sweep.nc")
+    assert isinstance(old, SweepResult) and old.case == OLD_CASE
+    assert np.array_equal(old.max_car_acceleration, stored)
+    assert old.extra["car_rms"].shape == (2, 2)
+    new = sweep(OLD_CASE, speed_ratio=[0.3, 0.5], coupling="uncoupled")
+    for name in ("max_deflection", "max_car_acceleration", "car_acceleration_peak_to_peak",
+                 "max_magnet_acceleration_magnet_idx", "a_w", "units_simulated", "dt"):
+        assert np.array_equal(old.data[name], new.data[name]), name
+    assert old.dt_criterion == new.dt_criterion
+
+
+def test_the_schema_tables_match_the_classes():
+    from maglevsim import schema
+    from maglevsim.results import SolverInfo
+
+    names = [f.name for f in dataclasses.fields(ms.Result)]
+    assert set(names) == {"case", "solver", *(f.name for f in schema.RESULT_FIELDS)}
+    assert [f.name for f in dataclasses.fields(SolverInfo)] == [
+        f.name for f in schema.SOLVER_FIELDS]
+    assert set(f.name for f in dataclasses.fields(SweepResult)) == {
+        "case", *(f.name for f in schema.SWEEP_HEADER), "data", "extra"}

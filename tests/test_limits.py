@@ -16,7 +16,7 @@ def test_slow_vehicle_gives_static_deflection():
     for alpha in (0.02, 0.01):
         res = ms.simulate(case, speed_ratio=alpha)
         assert res.steady_state
-        excess.append(res.deflection_ratio["0.5"] - 1.0)
+        excess.append(res.deflection_ratio[0.5] - 1.0)
     # within 1 % of static at alpha = 0.01, and closer than at alpha = 0.02
     assert abs(excess[1]) < 1e-2
     assert abs(excess[1]) < abs(excess[0])
@@ -53,8 +53,8 @@ def test_vanishing_vehicle_mass_makes_coupled_equal_uncoupled():
     diffs = []
     for eps in (1e-1, 1e-2, 1e-3):
         case = _scaled_vehicle(base, eps)
-        c = ms.simulate(case, speed_ratio=0.5, coupling="coupled").deflection_ratio["0.5"]
-        u = ms.simulate(case, speed_ratio=0.5, coupling="uncoupled").deflection_ratio["0.5"]
+        c = ms.simulate(case, speed_ratio=0.5, coupling="coupled").deflection_ratio[0.5]
+        u = ms.simulate(case, speed_ratio=0.5, coupling="uncoupled").deflection_ratio[0.5]
         diffs.append(abs(c - u) / u)
     assert diffs[-1] < 1e-3
     assert diffs[0] / diffs[1] == pytest.approx(10, rel=0.3)
@@ -93,7 +93,7 @@ def test_schemes_agree_at_steady_state():
     # coupled and iterated agree to round-off, staggered to O(dt) (uncoupled differs by the
     # physics of the interaction; its limit is test_vanishing_vehicle_mass_...)
     case = ms.presets.cai_chen_corrected(n_modes=6)
-    res = {s: ms.simulate(case, speed_ratio=0.3, coupling=s).deflection_ratio["0.5"]
+    res = {s: ms.simulate(case, speed_ratio=0.3, coupling=s).deflection_ratio[0.5]
            for s in ("coupled", "iterated", "staggered", "uncoupled")}
     assert res["iterated"] == pytest.approx(res["coupled"], rel=1e-9)
     assert res["staggered"] == pytest.approx(res["coupled"], rel=1e-3)

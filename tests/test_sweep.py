@@ -44,11 +44,12 @@ def test_sweep_equals_individual_runs(case, serial):
         res = ms.simulate(case, speed_ratio=ratio, coupling="coupled")
         s = res.summary()
         assert serial.speed[i] == res.speed
-        assert np.array_equal(serial.max_deflection[i], res.peak_deflection)
-        assert serial.max_deflection_ratio[i, 0] == s["max_deflection_ratio"]["0.5"]
-        assert serial.max_car_accel[i] == s["max_car_accel"]
-        assert serial.car_accel_peak_to_peak[i].tolist() == s["car_accel_peak_to_peak"]
-        assert serial.max_magnet_accel[i] == s["max_magnet_accel"]
+        assert np.array_equal(serial.max_deflection[i], res.max_deflection)
+        assert serial.max_deflection_ratio[i, 0] == s["max_deflection_ratio"][0.5]
+        assert serial.max_car_acceleration[i] == s["max_car_acceleration"]
+        assert (serial.car_acceleration_peak_to_peak[i].tolist()
+                == s["car_acceleration_peak_to_peak"])
+        assert serial.max_magnet_acceleration[i] == s["max_magnet_acceleration"]
         assert serial.units_simulated[i] == s["units_simulated"]
         assert serial.steady_state[i] == s["steady_state"]
         assert serial.dt[i] == s["dt"] and serial.dt_criterion[i] == s["dt_criterion"]
@@ -66,21 +67,21 @@ def test_two_span_two_cars_shapes():
     case = ms.presets.cai_chen(n_cars=2, n_modes=3, guideway="two-span")
     sw = sweep(case, speed_ratio=[0.3, 0.5], coupling="uncoupled")
     assert sw.max_deflection.shape == (2, 2) and sw.obs_xi.tolist() == [0.5, 1.5]
-    assert sw.car_accel_peak_to_peak.shape == (2, 2)
+    assert sw.car_acceleration_peak_to_peak.shape == (2, 2)
     for i in range(2):
         res = ms.simulate(case, speed=sw.speed[i], coupling="uncoupled")
         car = np.abs(res.car_acceleration).max(axis=1)
-        assert sw.max_car_accel_car_idx[i] == np.argmax(car)
-        assert sw.max_car_accel[i] == car.max()
+        assert sw.max_car_acceleration_car_idx[i] == np.argmax(car)
+        assert sw.max_car_acceleration[i] == car.max()
         mag = np.abs(res.magnet_acceleration).max(axis=1)
-        assert sw.max_magnet_accel_magnet_idx[i] == np.argmax(mag)
+        assert sw.max_magnet_acceleration_magnet_idx[i] == np.argmax(mag)
 
 
 def test_workers_bit_identical_to_serial(case, serial):
     par = sweep(case, speed_ratio=RATIOS, coupling="coupled", workers=2)
     assert par == serial
-    for name in ("max_deflection", "max_car_accel", "car_accel_peak_to_peak",
-                 "max_magnet_accel", "dt"):
+    for name in ("max_deflection", "max_car_acceleration", "car_acceleration_peak_to_peak",
+                 "max_magnet_acceleration", "dt"):
         assert getattr(par, name).tobytes() == getattr(serial, name).tobytes()
 
 
@@ -127,35 +128,62 @@ def test_progress_is_called_with_done_and_total(case):
 
 
 def test_peak_helpers(serial):
-    i = int(np.argmax(serial.max_car_accel))
-    p = serial.peak("car_accel")
-    assert p["index"] == i == serial.argmax("car_accel")
-    assert p["value"] == serial.max_car_accel[i] == p["max_car_accel"]
+    i = int(np.argmax(serial.max_car_acceleration))
+    p = serial.peak("car_acceleration")
+    assert p["index"] == i == serial.argmax("car_acceleration")
+    assert p["value"] == serial.max_car_acceleration[i] == p["max_car_acceleration"]
     assert p["speed"] == serial.speed[i]
-    assert p["max_deflection_ratio"]["0.5"] == serial.max_deflection_ratio[i, 0]
+    assert p["max_deflection_ratio"][0.5] == serial.max_deflection_ratio[i, 0]
     assert set(serial.peaks()) == set(METRICS)
     j = serial.argmax("deflection_ratio", xi=0.5)
     assert serial.metric("deflection_ratio", xi=0.5)[j] == serial.max_deflection_ratio[:, 0].max()
     assert serial.at(-1)["speed"] == serial.speed[-1]
     with pytest.raises(ParameterError, match="xi=0.7"):
         serial.metric("deflection_ratio", xi=0.7)
-    with pytest.raises(ParameterError, match="did you mean 'car_accel'"):
+    with pytest.raises(ParameterError, match="did you mean 'car_acceleration'"):
         serial.metric("car_acel")
-    assert np.array_equal(serial.max_car_accel_g, serial.max_car_accel / 9.81)
+    assert np.array_equal(serial.max_car_acceleration_g, serial.max_car_acceleration / 9.81)
 
 
-def mean_car_accel(res):
+@pytest.mark.parametrize("name", ["max_car_acceleration", "car_accel", "speed", ""])
+def test_metric_refuses_an_unknown_name(serial, name):
+    """An unknown name is refused, naming it and the allowed names (no fall-through)."""
+    with pytest.raises(ParameterError) as info:
+        serial.metric(name)
+    text = str(info.value)
+    assert f"metric={name!r}" in text
+    for allowed in METRICS:
+        assert repr(allowed) in text
+
+
+def test_metrics_come_from_the_schema(serial):
+    from maglevsim import schema
+
+    assert list(METRICS) == ["deflection_ratio", *(f.metric for f in schema.SWEEP_FIELDS
+                                                   if f.metric)]
+    for f in schema.SWEEP_FIELDS:
+        assert getattr(serial, f.name) is serial.data[f.name]
+        if f.metric and len(f.dims) == 1:
+            assert serial.metric(f.metric) is serial.data[f.name]
+        elif f.metric:
+            assert np.array_equal(serial.metric(f.metric), serial.data[f.name].max(axis=1))
+    row = serial.at(0)
+    assert set(row) >= {f.name for f in schema.SWEEP_FIELDS}
+    assert list(row["max_deflection"]) == [0.5]  # xi keys are floats
+
+
+def mean_car_acceleration(res):
     """A module-level extra metric (picklable by reference)."""
-    return {"mean_car_accel": float(np.mean(res.car_acceleration)),
+    return {"mean_car_acceleration": float(np.mean(res.car_acceleration)),
             "car_rms": np.sqrt(np.mean(res.car_acceleration ** 2, axis=1))}
 
 
 def test_extra_metrics(case, tmp_path):
-    sw = sweep(case, speed_ratio=[0.3, 0.5], coupling="uncoupled", metrics=mean_car_accel,
+    sw = sweep(case, speed_ratio=[0.3, 0.5], coupling="uncoupled", metrics=mean_car_acceleration,
                checkpoint=tmp_path)
-    assert sw.extra["mean_car_accel"].shape == (2,) and sw.extra["car_rms"].shape == (2, 1)
-    assert "mean_car_accel" in sw.peaks()
-    again = sweep(case, speed_ratio=[0.3, 0.5], coupling="uncoupled", metrics=mean_car_accel,
+    assert sw.extra["mean_car_acceleration"].shape == (2,) and sw.extra["car_rms"].shape == (2, 1)
+    assert "mean_car_acceleration" in sw.peaks()
+    again = sweep(case, speed_ratio=[0.3, 0.5], coupling="uncoupled", metrics=mean_car_acceleration,
                   checkpoint=tmp_path, workers=2)
     assert again == sw
     plain = sweep(case, speed_ratio=[0.3, 0.5], coupling="uncoupled", checkpoint=tmp_path)
@@ -264,5 +292,5 @@ def test_corrupt_or_foreign_checkpoint_is_recomputed(case, tmp_path):
     assert sweep(case, speed_ratio=ratios, coupling="uncoupled", checkpoint=tmp_path) == first
     # another case, coupling or speed never reuses a point
     other = sweep(case, speed_ratio=ratios, coupling="coupled", checkpoint=tmp_path)
-    assert not np.array_equal(other.max_car_accel, first.max_car_accel)
+    assert not np.array_equal(other.max_car_acceleration, first.max_car_acceleration)
     assert len(list(tmp_path.glob("point-*.json"))) == 4

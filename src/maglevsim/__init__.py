@@ -10,13 +10,13 @@ from . import presets
 from .case import Case, SolverSettings
 from .errors import MaglevsimError, ParameterError, SimulationDiverged
 from .guideway import Guideway
-from .results import Result
+from .results import Result, SolverInfo
 from .simulate import simulate
 from .sweep import SweepResult, sweep
 from .vehicle import Vehicle
 
 __version__ = "0.1.0"
 
-__all__ = ["presets", "Case", "SolverSettings", "Guideway", "Vehicle", "Result", "simulate",
-           "sweep", "SweepResult",
+__all__ = ["presets", "Case", "SolverSettings", "Guideway", "Vehicle", "Result", "SolverInfo",
+           "simulate", "sweep", "SweepResult",
            "MaglevsimError", "ParameterError", "SimulationDiverged", "__version__"]

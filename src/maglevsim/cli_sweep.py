@@ -188,13 +188,13 @@ def _print_sweep(sw, label: str) -> None:
     for i in range(len(sw)):
         table.add_row(_g(sw.speed_ratio[i]), _g(sw.speed[i]),
                       *(_g(r) for r in sw.max_deflection_ratio[i]),
-                      _g(sw.max_car_accel[i]), _g(sw.max_magnet_accel[i]),
+                      _g(sw.max_car_acceleration[i]), _g(sw.max_magnet_acceleration[i]),
                       f"{sw.units_simulated[i]}" + ("" if sw.steady_state[i] else " NOT steady"))
     console = Console()
     console.print(table)
     for name, what in (("deflection_ratio", "max deflection / y_m"),
-                       ("car_accel", "max car-body acceleration"),
-                       ("magnet_accel", "max magnet acceleration")):
+                       ("car_acceleration", "max car-body acceleration"),
+                       ("magnet_acceleration", "max magnet acceleration")):
         p = sw.peak(name)
         unit = "" if name == "deflection_ratio" else " m/s^2"
         console.print(f"peak {what}: {_g(p['value'])}{unit} at v/v_c = {_g(p['speed_ratio'])} "
@@ -238,7 +238,7 @@ def sweep_command(case_file: Path | None, preset: str | None, n_cars: int | None
       maglevsim sweep --preset cai-chen --speed-ratio 0.05:1:96 --out sweep.nc --plot y.png
       maglevsim sweep case.toml --speed 20:250:24 --coupling uncoupled --workers 2 \\
           --checkpoint ckpt/ --out sweep.nc
-      maglevsim plot sweep.nc --kind car_accel --out car.png
+      maglevsim plot sweep.nc --kind car_acceleration --out car.png
     """
     from .cli import _warn, load_cli_case
     from .io import save
@@ -305,9 +305,9 @@ def sweep_command(case_file: Path | None, preset: str | None, n_cars: int | None
 @click.command("plot")
 @click.argument("file", metavar="FILE.nc", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--kind", metavar="KIND",
-              help="For a sweep file: deflection_ratio (default), car_accel, magnet_accel. For "
-                   "a single run's file: midspan_deflection (default), car_acceleration, "
-                   "magnet_acceleration.")
+              help="For a sweep file: deflection_ratio (default), car_acceleration, "
+                   "magnet_acceleration, comfort. For a single run's file: midspan_deflection "
+                   "(default), car_acceleration, magnet_acceleration.")
 @click.option("--out", type=click.Path(path_type=Path), metavar="FIG.png", required=True,
               help="PNG file to write.")
 def plot_command(file: Path, kind: str | None, out: Path) -> None:

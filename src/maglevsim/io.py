@@ -3,33 +3,37 @@ datasets and netCDF-4 files (written with the ``h5netcdf`` engine).
 
 Layout
 ------
-A single run (``maglevsim_kind = "Result"``), time the last dimension as in the arrays:
+The variables, their dimensions, units and long names are the tables of
+:mod:`maglevsim.schema`: a field with dimensions is a variable (a coordinate when it is named
+after its one dimension), a scalar field an attribute (bools as 0/1).
 
-* ``displacement``, ``velocity``, ``acceleration`` (dof, time): vehicle DOFs;
-* ``magnet_force``, ``guideway_input`` (magnet, time);
-* ``unit_modal`` (mode, unit_time): modal history of the reported unit with its free decay;
-* ``peak_deflection``, ``peak_deflection_ratio`` (xi); ``unit_peaks`` (unit, xi);
-  ``change_history`` (unit_change).
+A single run (``maglevsim_kind = "Result"``, :data:`~maglevsim.schema.RESULT_FIELDS` and
+:data:`~maglevsim.schema.SOLVER_FIELDS`), time the last dimension as in the arrays:
+``displacement``, ``velocity``, ``acceleration`` (dof, time); ``magnet_force``,
+``guideway_input`` (magnet, time); ``unit_modal`` (mode, unit_time); ``max_deflection`` (xi);
+``unit_peaks`` (unit, xi); ``change_history`` (unit_change); also ``max_deflection_ratio``
+(xi, derived).
 
-A sweep (``maglevsim_kind = "SweepResult"``): ``max_deflection`` and ``max_deflection_ratio``
-(speed, xi), ``car_accel_peak_to_peak`` (speed, car), the other metrics over (speed), with
-``speed_ratio`` a coordinate along ``speed``; extra metrics as ``extra_<name>``.
+A sweep (``maglevsim_kind = "SweepResult"``, :data:`~maglevsim.schema.SWEEP_FIELDS`):
+``max_deflection`` (speed, xi), ``car_acceleration_peak_to_peak``, ``a_w``, ``sperling_wz``
+(speed, car), the other metrics over (speed), with ``speed_ratio`` a coordinate along
+``speed`` and ``max_deflection_ratio`` (speed, xi) derived; extra metrics as ``extra_<name>``.
 
 Every variable has ``units`` and ``long_name`` attributes. Both kinds carry the whole case as a
 TOML case file in the attribute ``case_toml`` (:func:`maglevsim.config.case_to_toml`; save it
-to a file and ``maglevsim run`` / ``maglevsim sweep`` re-run it), the coupling scheme, the
-scalar results and ``maglevsim_version``. :func:`load` rebuilds an object equal to the saved
-one: floats are stored as float64, so arrays read back bit for bit.
+to a file and ``maglevsim run`` / ``maglevsim sweep`` re-run it) and ``maglevsim_version``.
+:func:`load` rebuilds an object equal to the saved one: floats are stored as float64, so arrays
+read back bit for bit. Files of layout 1 (maglevsim_format = 1, before the names of
+:data:`~maglevsim.schema.FORMAT1_NAMES` changed) still load.
 
 Examples
 --------
 >>> import maglevsim as ms, numpy as np
 >>> res = ms.simulate(ms.presets.cai_chen(n_modes=3), speed_ratio=0.3, coupling="uncoupled")
->>> ds = res.to_xarray()
+>>> ds = to_xarray(res)
 >>> ds["displacement"].dims, ds.attrs["coupling"]
 (('dof', 'time'), 'uncoupled')
->>> back = result_from_xarray(ds)
->>> back.case == res.case and np.array_equal(back.unit_modal, res.unit_modal)
+>>> from_xarray(ds) == res
 True
 """
 
@@ -44,56 +48,59 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from . import __version__
+from . import __version__, schema
 from .config import case_from_dict, case_to_toml
 from .errors import ParameterError
 from .files import atomic_path
-from .results import Result
+from .results import Result, SolverInfo, run_message
 from .sweep import SweepResult
 
 __all__ = ["save", "load", "to_xarray", "from_xarray", "result_to_xarray", "result_from_xarray",
            "sweep_to_xarray", "sweep_from_xarray", "FORMAT", "ENGINE"]
 
 #: layout version written to ``maglevsim_format``; files of a newer layout are refused
-FORMAT = 1
+FORMAT = 2
 
 #: the netCDF engine (needs h5py)
 ENGINE = "h5netcdf"
-
-_RESULT_SCALARS = {  # attribute -> (type, units, meaning)
-    "speed": (float, "m/s", "vehicle speed v"),
-    "dt": (float, "s", "RK4 step"),
-    "dt_criterion": (str, "", "criterion that chose dt"),
-    "steps_per_unit": (int, "", "steps per unit crossing"),
-    "static_deflection": (float, "m", "y_m = W L^3 / (48 EI), W the whole vehicle's weight"),
-    "units_simulated": (int, "", "guideway units crossed"),
-    "steady_state": (bool, "", "steady-state tolerance met (1) or not (0)"),
-    "extrapolations": (int, "", "fixed-point extrapolations"),
-    "rhs_evals": (int, "", "right-hand-side evaluations"),
-    "steps": (int, "", "steps taken"),
-    "passes_total": (int, "", "partitioned passes, total"),
-    "passes_max": (int, "", "partitioned passes, most in one step"),
-}
 
 
 def _var(dims: tuple[str, ...], data: Any, units: str, long_name: str) -> xr.Variable:
     return xr.Variable(dims, np.asarray(data), attrs={"units": units, "long_name": long_name})
 
 
-def _json_default(value: Any) -> Any:
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    raise TypeError(f"cannot store {type(value).__name__} in a result file")
+def _encode(fields: tuple[schema.Field, ...], get, coords: dict, data: dict,
+            attrs: dict) -> None:
+    """Add the fields (values from ``get(name)``) to coords / data variables / attributes."""
+    for f in fields:
+        value = get(f.name)
+        if not f.dims:
+            attrs[f.file_name] = int(bool(value)) if f.dtype == "bool" else f.coerce(value)
+            continue
+        arr = np.asarray(value, dtype=str if f.dtype == "str" else
+                         np.int8 if f.dtype == "bool" else None)
+        target = coords if f.dims == (f.file_name,) else data
+        target[f.file_name] = _var(f.dims, arr, f.units, f.long_name)
 
 
-def _common_attrs(kind: str, case, coupling: str) -> dict[str, Any]:
+def _decode(fields: tuple[schema.Field, ...], ds: xr.Dataset) -> dict[str, Any]:
+    """The fields' values from a dataset written by :func:`_encode`."""
+    out = {}
+    for f in fields:
+        if not f.dims:
+            raw = ds.attrs[f.file_name]
+            out[f.name] = bool(int(raw)) if f.dtype == "bool" else f.coerce(raw)
+        else:
+            values = ds[f.file_name].transpose(*f.dims).values
+            out[f.name] = f.coerce(values.astype(bool) if f.dtype == "bool" else values)
+    return out
+
+
+def _common_attrs(kind: str, case) -> dict[str, Any]:
     return {
         "maglevsim_kind": kind,
         "maglevsim_format": FORMAT,
         "maglevsim_version": __version__,
-        "coupling": coupling,
         "case_name": case.name,
         "case_toml": case_to_toml(case),
         "critical_speed": float(case.guideway.critical_speed),
@@ -115,7 +122,7 @@ def _short(value: Any) -> str:
     return text if len(text) < 40 else text[:37] + "..."
 
 
-def _check_kind(ds: xr.Dataset, kind: str) -> None:
+def _check_kind(ds: xr.Dataset, kind: str) -> int:
     got = ds.attrs.get("maglevsim_kind")
     if got != kind:
         raise ParameterError("maglevsim_kind", got, f"{kind!r} (a dataset written by maglevsim)")
@@ -124,164 +131,93 @@ def _check_kind(ds: xr.Dataset, kind: str) -> None:
         raise ParameterError("maglevsim_format", fmt,
                              f"a layout version from 1 to {FORMAT} (upgrade maglevsim to read "
                              "newer files)")
+    return fmt
+
+
+def _upgrade_format1(ds: xr.Dataset, case) -> xr.Dataset:
+    """A layout-1 dataset in the current layout: renamed variables, the solver's step facts
+    from ``extra_json``, a ``message`` made from the counters."""
+    ds = ds.rename({old: new for old, new in schema.FORMAT1_NAMES.items() if old in ds})
+    if ds.attrs.get("maglevsim_kind") == "Result":
+        attrs = dict(ds.attrs)
+        extra = json.loads(str(attrs.pop("extra_json", "{}")))
+        attrs.setdefault("dt_aligned", int(bool(extra.get("aligned", False))))
+        attrs.setdefault("stability_limit", float(extra.get("stability_limit", np.nan)))
+        attrs.setdefault("n_slots", int(extra.get("n_slots", 0)))
+        attrs.setdefault("message", run_message(
+            bool(int(attrs["steady_state"])), int(attrs["units_simulated"]),
+            ds["change_history"].values, case.solver.steady_tol, case.solver.max_units))
+        ds = ds.assign_attrs(attrs)
+    return ds
+
+
+def _dataset(kind: str, ds: xr.Dataset):
+    """Checked dataset of ``kind`` in the current layout, and its case."""
+    fmt = _check_kind(ds, kind)
+    case = _case(ds)
+    return (_upgrade_format1(ds, case) if fmt == 1 else ds), case
 
 
 # ---------------------------------------------------------------------------------- Result
 def result_to_xarray(res: Result) -> xr.Dataset:
-    """``res`` as an :class:`xarray.Dataset` (module docstring); see :meth:`Result.to_xarray`."""
+    """``res`` as an :class:`xarray.Dataset` (module docstring)."""
     magnets = [lab for lab in res.dof_labels if lab.startswith("magnet")]
-    n_released = res.unit_peaks.shape[0]
     coords = {
-        "time": _var(("time",), res.time, "s", "time of the reported unit's passage"),
-        "dof": _var(("dof",), np.array(res.dof_labels, dtype=str), "",
-                    "vehicle degree of freedom"),
         "magnet": _var(("magnet",), np.array(magnets, dtype=str), "", "magnet (car.magnet)"),
-        "unit_time": _var(("unit_time",), res.unit_time, "s",
-                          "time of the reported unit's passage and free vibration"),
         "mode": _var(("mode",), np.arange(1, res.unit_modal.shape[0] + 1), "",
                      "mode number, by frequency"),
-        "xi": _var(("xi",), res.obs_xi, "1", "observation point x / L"),
-        "unit": _var(("unit",), np.arange(1, n_released + 1), "",
+        "unit": _var(("unit",), np.arange(1, res.unit_peaks.shape[0] + 1), "",
                      "guideway unit, in the order released"),
     }
-    data = {
-        "displacement": _var(("dof", "time"), res.displacement, "m (rad for pitch)",
-                             "vehicle displacement, absolute, upward positive"),
-        "velocity": _var(("dof", "time"), res.velocity, "m/s (rad/s for pitch)",
-                         "vehicle velocity"),
-        "acceleration": _var(("dof", "time"), res.acceleration, "m/s^2 (rad/s^2 for pitch)",
-                             "vehicle acceleration"),
-        "magnet_force": _var(("magnet", "time"), res.magnet_force, "N",
-                             "force of the magnet on the guideway, upward positive"),
-        "guideway_input": _var(("magnet", "time"), res.guideway_input, "m",
-                               "guideway deflection under the magnet"),
-        "unit_modal": _var(("mode", "unit_time"), res.unit_modal, "m",
-                           "modal coordinates of the reported unit"),
-        "peak_deflection": _var(("xi",), res.peak_deflection, "m",
-                                "max |w| over the passage and free vibration"),
-        "peak_deflection_ratio": _var(("xi",), res.peak_deflection / res.static_deflection, "1",
-                                      "max |w| / y_m"),
-        "unit_peaks": _var(("unit", "xi"), res.unit_peaks, "m", "max |w| of each unit released"),
-        "change_history": _var(("unit_change",), res.change_history, "1",
-                               "change of the entry state per unit, in units of y_m"),
-    }
-    attrs = _common_attrs("Result", res.case, res.coupling)
+    data = {"max_deflection_ratio": _var(("xi",), res.max_deflection / res.static_deflection,
+                                         "1", "max |w| / y_m")}
+    attrs = _common_attrs("Result", res.case)
+    _encode(schema.RESULT_FIELDS, lambda n: getattr(res, n), coords, data, attrs)
+    _encode(schema.SOLVER_FIELDS, lambda n: getattr(res.solver, n), coords, data, attrs)
     attrs["title"] = (f"maglevsim run: {res.case.name or 'case'} at {res.speed:g} m/s, "
                       f"{res.coupling}")
-    for key, (typ, _units, _meaning) in _RESULT_SCALARS.items():
-        value = getattr(res, key)
-        attrs[key] = int(bool(value)) if typ is bool else typ(value)
     attrs["speed_ratio"] = float(res.speed_ratio)
-    attrs["extra_json"] = json.dumps(res.extra, default=_json_default, sort_keys=True)
     return xr.Dataset(data_vars=data, coords=coords, attrs=attrs)
 
 
 def result_from_xarray(ds: xr.Dataset) -> Result:
-    """Rebuild a :class:`Result` from :func:`result_to_xarray`'s dataset."""
-    _check_kind(ds, "Result")
-    case = _case(ds)
-
-    def arr(name: str, *dims: str) -> np.ndarray:
-        return np.asarray(ds[name].transpose(*dims).values)
-
-    scalars = {}
-    for key, (typ, _units, _meaning) in _RESULT_SCALARS.items():
-        raw = ds.attrs[key]
-        scalars[key] = bool(int(raw)) if typ is bool else typ(raw.item() if hasattr(
-            raw, "item") else raw)
-    return Result(
-        case=case, coupling=str(ds.attrs["coupling"]), time=arr("time", "time"),
-        dof_labels=tuple(str(s) for s in ds["dof"].values),
-        displacement=arr("displacement", "dof", "time"), velocity=arr("velocity", "dof", "time"),
-        acceleration=arr("acceleration", "dof", "time"),
-        magnet_force=arr("magnet_force", "magnet", "time"),
-        guideway_input=arr("guideway_input", "magnet", "time"),
-        unit_time=arr("unit_time", "unit_time"),
-        unit_modal=arr("unit_modal", "mode", "unit_time"), obs_xi=arr("xi", "xi"),
-        peak_deflection=arr("peak_deflection", "xi"),
-        unit_peaks=arr("unit_peaks", "unit", "xi"),
-        change_history=arr("change_history", "unit_change"),
-        extra=json.loads(str(ds.attrs.get("extra_json", "{}"))),
-        **scalars,
-    )
+    """Rebuild a :class:`Result` from :func:`result_to_xarray`'s dataset (or a layout-1 one)."""
+    ds, case = _dataset("Result", ds)
+    solver = SolverInfo(**_decode(schema.SOLVER_FIELDS, ds))
+    return Result(case=case, solver=solver, **_decode(schema.RESULT_FIELDS, ds))
 
 
 # ---------------------------------------------------------------------------------- sweep
 def sweep_to_xarray(sw: SweepResult) -> xr.Dataset:
     """``sw`` as an :class:`xarray.Dataset` with dims (speed, xi, car)."""
-    n_cars = sw.car_accel_peak_to_peak.shape[1]
     coords = {
-        "speed": _var(("speed",), sw.speed, "m/s", "vehicle speed v"),
         "speed_ratio": _var(("speed",), sw.speed_ratio, "1", "speed ratio v / v_c"),
-        "xi": _var(("xi",), sw.obs_xi, "1", "observation point x / L"),
-        "car": _var(("car",), np.arange(1, n_cars + 1), "", "car number"),
+        "car": _var(("car",), np.arange(1, sw.car_acceleration_peak_to_peak.shape[1] + 1), "",
+                    "car number"),
     }
-    data = {
-        "max_deflection": _var(("speed", "xi"), sw.max_deflection, "m",
-                               "max |w| over the passage and free vibration"),
-        "max_deflection_ratio": _var(("speed", "xi"), sw.max_deflection_ratio, "1",
-                                     "max |w| / y_m"),
-        "max_car_accel": _var(("speed",), sw.max_car_accel, "m/s^2",
-                              "max |car-body acceleration| over all cars"),
-        "max_car_accel_car_idx": _var(("speed",), sw.max_car_accel_car_idx, "",
-                                      "car (0-based) of max_car_accel"),
-        "car_accel_peak_to_peak": _var(("speed", "car"), sw.car_accel_peak_to_peak, "m/s^2",
-                                       "car-body acceleration, peak to peak"),
-        "max_magnet_accel": _var(("speed",), sw.max_magnet_accel, "m/s^2",
-                                 "max |magnet acceleration| over all magnets"),
-        "max_magnet_accel_magnet_idx": _var(("speed",), sw.max_magnet_accel_magnet_idx, "",
-                                            "magnet (0-based, car-major) of max_magnet_accel"),
-        "a_w": _var(("speed", "car"), sw.a_w, "m/s^2",
-                    "ISO 2631-1 Wk-weighted r.m.s. car-body acceleration"),
-        "sperling_wz": _var(("speed", "car"), sw.sperling_wz, "1",
-                            "Sperling ride index Wz, vertical"),
-        "units_simulated": _var(("speed",), sw.units_simulated, "", "guideway units crossed"),
-        "steady_state": _var(("speed",), np.asarray(sw.steady_state, dtype=np.int8), "",
-                             "steady-state tolerance met (1) or not (0)"),
-        "dt": _var(("speed",), sw.dt, "s", "RK4 step"),
-        "dt_criterion": _var(("speed",), np.array(sw.dt_criterion, dtype=str), "",
-                             "criterion that chose dt"),
-    }
+    data = {"max_deflection_ratio": _var(("speed", "xi"), sw.max_deflection_ratio, "1",
+                                         "max |w| / y_m")}
+    attrs = _common_attrs("SweepResult", sw.case)
+    _encode(schema.SWEEP_HEADER, lambda n: getattr(sw, n), coords, data, attrs)
+    _encode(schema.SWEEP_FIELDS, lambda n: sw.data[n], coords, data, attrs)
     for name, values in sw.extra.items():
         values = np.asarray(values)
         dims = ("speed", *(f"{name}_dim{k}" for k in range(1, values.ndim)))
         data[f"extra_{name}"] = _var(dims, values, "", f"extra metric {name}")
-    attrs = _common_attrs("SweepResult", sw.case, sw.coupling)
     attrs["title"] = (f"maglevsim sweep: {sw.case.name or 'case'}, {len(sw)} speeds, "
                       f"{sw.coupling}")
-    attrs["static_deflection"] = float(sw.static_deflection)
     attrs["extra_names"] = json.dumps(list(sw.extra))
     return xr.Dataset(data_vars=data, coords=coords, attrs=attrs)
 
 
 def sweep_from_xarray(ds: xr.Dataset) -> SweepResult:
-    """Rebuild a :class:`SweepResult` from :func:`sweep_to_xarray`'s dataset."""
-    _check_kind(ds, "SweepResult")
-
-    def arr(name: str, *dims: str) -> np.ndarray:
-        return np.asarray(ds[name].transpose(*dims).values)
-
-    extra = {}
-    for name in json.loads(str(ds.attrs.get("extra_names", "[]"))):
-        extra[name] = np.asarray(ds[f"extra_{name}"].values)
-    return SweepResult(
-        case=_case(ds), coupling=str(ds.attrs["coupling"]), speed=arr("speed", "speed"),
-        obs_xi=arr("xi", "xi"), static_deflection=float(ds.attrs["static_deflection"]),
-        max_deflection=arr("max_deflection", "speed", "xi"),
-        max_car_accel=arr("max_car_accel", "speed"),
-        max_car_accel_car_idx=arr("max_car_accel_car_idx", "speed").astype(np.int64),
-        car_accel_peak_to_peak=arr("car_accel_peak_to_peak", "speed", "car"),
-        max_magnet_accel=arr("max_magnet_accel", "speed"),
-        max_magnet_accel_magnet_idx=arr("max_magnet_accel_magnet_idx", "speed").astype(
-            np.int64),
-        a_w=arr("a_w", "speed", "car"),
-        sperling_wz=arr("sperling_wz", "speed", "car"),
-        units_simulated=arr("units_simulated", "speed").astype(np.int64),
-        steady_state=arr("steady_state", "speed").astype(bool),
-        dt=arr("dt", "speed"),
-        dt_criterion=tuple(str(s) for s in ds["dt_criterion"].values),
-        extra=extra,
-    )
+    """Rebuild a :class:`SweepResult` from :func:`sweep_to_xarray`'s dataset (or a layout-1
+    one)."""
+    ds, case = _dataset("SweepResult", ds)
+    extra = {name: np.asarray(ds[f"extra_{name}"].values)
+             for name in json.loads(str(ds.attrs.get("extra_names", "[]")))}
+    return SweepResult(case=case, data=_decode(schema.SWEEP_FIELDS, ds), extra=extra,
+                       **_decode(schema.SWEEP_HEADER, ds))
 
 
 # ---------------------------------------------------------------------------------- files

@@ -205,8 +205,8 @@ class Claim:
     explanation: str
 
 
-def _yg(sw: SweepResult, xi: str = "0.5") -> np.ndarray:
-    k = [f"{x:g}" for x in sw.obs_xi].index(xi)
+def _yg(sw: SweepResult, xi: float = 0.5) -> np.ndarray:
+    k = [float(x) for x in sw.obs_xi].index(xi)
     return sw.max_deflection_ratio[:, k]
 
 
@@ -259,8 +259,8 @@ def check_claims(study: Study) -> list[Claim]:
             "its inertia forces are small against its weight."))
         below = a < 0.5
         ys = yc[below]
-        y2a = _yg(f3[("two-span", "coupled")], "0.5")[below]
-        y2b = _yg(f3[("two-span", "coupled")], "1.5")[below]
+        y2a = _yg(f3[("two-span", "coupled")], 0.5)[below]
+        y2b = _yg(f3[("two-span", "coupled")], 1.5)[below]
         frac = float(np.mean((y2a < ys) & (y2b < ys)))
         out.append(Claim(
             "Two-span: Y_g at xi = 0.5 and 1.5 much smaller than single span below v/v_c 0.5",
@@ -270,7 +270,7 @@ def check_claims(study: Study) -> list[Claim]:
             "Continuity over the middle support stiffens each span (static 23/32 y_m)."))
         d1 = np.abs(_yg(f3[("single", "coupled")]) - _yg(f3[("single", "uncoupled")])).max()
         d2 = max(np.abs(_yg(f3[("two-span", "coupled")], x)
-                        - _yg(f3[("two-span", "uncoupled")], x)).max() for x in ("0.5", "1.5"))
+                        - _yg(f3[("two-span", "uncoupled")], x)).max() for x in (0.5, 1.5))
         out.append(Claim(
             "Coupled/uncoupled differences smaller on the two-span guideway",
             f"max |difference| of Y_g: single {d1:.3f}, two-span {d2:.3f}",
@@ -278,17 +278,19 @@ def check_claims(study: Study) -> list[Claim]:
             "Compared over the whole speed range of Fig. 3."))
         sc = f3[("single", "coupled")]
         tc = f3[("two-span", "coupled")]
-        m_ok = tc.max_magnet_accel.max() < sc.max_magnet_accel.max()
-        c_ok = tc.max_car_accel.max() < sc.max_car_accel.max()
+        tm, sm = tc.max_magnet_acceleration, sc.max_magnet_acceleration
+        tcar, scar = tc.max_car_acceleration, sc.max_car_acceleration
+        m_ok = tm.max() < sm.max()
+        c_ok = tcar.max() < scar.max()
         h = a <= 0.5
         out.append(Claim(
             "Vehicle accelerations lower on the two-span guideway",
-            f"max magnet {tc.max_magnet_accel.max():.3g} vs {sc.max_magnet_accel.max():.3g} "
-            f"m/s^2; max car body {tc.max_car_accel.max():.3g} vs "
-            f"{sc.max_car_accel.max():.3g} m/s^2 (two-span vs single, coupled, v/v_c 0.05..1);"
-            f" for v/v_c <= 0.5: magnet {tc.max_magnet_accel[h].max():.3g} vs "
-            f"{sc.max_magnet_accel[h].max():.3g}, car body {tc.max_car_accel[h].max():.3g} vs "
-            f"{sc.max_car_accel[h].max():.3g}",
+            f"max magnet {tm.max():.3g} vs {sm.max():.3g} "
+            f"m/s^2; max car body {tcar.max():.3g} vs "
+            f"{scar.max():.3g} m/s^2 (two-span vs single, coupled, v/v_c 0.05..1);"
+            f" for v/v_c <= 0.5: magnet {tm[h].max():.3g} vs "
+            f"{sm[h].max():.3g}, car body {tcar[h].max():.3g} vs "
+            f"{scar[h].max():.3g}",
             "confirmed" if (m_ok and c_ok) else "not confirmed",
             "Maxima of the steady-state passage over the speeds of Fig. 3, both suspensions "
             "(magnet and car body) judged."))
@@ -307,7 +309,7 @@ def check_claims(study: Study) -> list[Claim]:
             "Spreading the same weight over the car length smooths the load (10 % taken as "
             "'alike')."))
     if study.fig6:
-        mx = {m: r.peak_deflection[0] for m, r in study.fig6.items()}
+        mx = {m: r.max_deflection[0] for m, r in study.fig6.items()}
         spread = (max(mx.values()) - min(mx.values())) / max(mx.values())
         out.append(Claim(
             "Maximum deflection independent of the number of cars",

@@ -1,22 +1,103 @@
-"""Results of a run: arrays (time last) and the case that made them; no live models."""
+"""Results of a run: arrays (time last), the case that made them and how they were computed
+(:class:`SolverInfo`); no live models. The fields are declared in :mod:`maglevsim.schema`;
+conversion to xarray and files lives in :mod:`maglevsim.io` (imported only when asked for)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
+from . import schema
 from .case import Case
 from .vehicle import GRAVITY
 
-__all__ = ["Result"]
+__all__ = ["Result", "SolverInfo", "run_message"]
 
 
-@dataclass(frozen=True)
+def run_message(steady_state: bool, units_simulated: int, change_history: np.ndarray,
+                steady_tol: float, max_units: int) -> str:
+    """How a run ended, in one sentence (:attr:`SolverInfo.message`)."""
+    if steady_state:
+        return f"steady state after {int(units_simulated)} units"
+    last = (f" (last change {float(change_history[-1]):.3g} y_m)"
+            if np.size(change_history) else "")
+    return (f"steady-state tolerance {steady_tol:g} not met within max_units = "
+            f"{int(max_units)}{last}")
+
+
+@dataclass(frozen=True, eq=False)
+class SolverInfo:
+    """How a run was computed: the step, the cost counters and how it ended.
+
+    The fields are :data:`maglevsim.schema.SOLVER_FIELDS`; each is also readable on the
+    :class:`Result` (``res.dt`` is ``res.solver.dt``). Equality (``==``) is exact.
+
+    Attributes
+    ----------
+    dt : float
+        Step used, s.
+    dt_criterion : str
+        Which criterion chose dt.
+    steps_per_unit : int
+        Steps per unit crossing time ``L_u / v``.
+    dt_aligned : bool
+        Whether every magnet reaches every support at a step boundary.
+    stability_limit : float
+        RK4 stability limit of dt, s.
+    n_slots : int
+        Guideway units held in the solver's ring of slots.
+    units_simulated : int
+        Guideway units crossed.
+    steady_state : bool
+        Whether the steady-state tolerance was met within ``max_units``.
+    message : str
+        How the run ended, in words.
+    extrapolations, rhs_evals, steps, passes_total, passes_max : int
+        Cost counters: fixed-point extrapolations, right-hand-side evaluations, steps, and
+        partitioned passes (iterated/staggered: total, and the most in one step).
+    change_history : ndarray, (n_checks,)
+        Change of the entry state per unit, in units of y_m (1).
+    """
+
+    dt: float
+    dt_criterion: str
+    steps_per_unit: int
+    dt_aligned: bool
+    stability_limit: float
+    n_slots: int
+    units_simulated: int
+    steady_state: bool
+    message: str
+    extrapolations: int
+    rhs_evals: int
+    steps: int
+    passes_total: int
+    passes_max: int
+    change_history: np.ndarray
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, SolverInfo):
+            return NotImplemented
+        return all(schema.values_equal(getattr(self, f.name), getattr(other, f.name))
+                   for f in schema.SOLVER_FIELDS)
+
+    __hash__ = None  # type: ignore[assignment]
+
+    @property
+    def passes_mean(self) -> float:
+        """Partitioned passes per step, on average."""
+        return self.passes_total / max(1, self.steps)
+
+
+@dataclass(frozen=True, eq=False)
 class Result:
     """The steady-state passage of one guideway unit.
 
-    Array attributes have time as the last axis.
+    Array attributes have time as the last axis. The fields are
+    :data:`maglevsim.schema.RESULT_FIELDS` (plus ``case`` and ``solver``); every field of
+    :class:`SolverInfo` is also an attribute (``res.dt``, ``res.units_simulated``,
+    ``res.steady_state``, ...). Equality (``==``) compares the case and every field exactly.
 
     Attributes
     ----------
@@ -24,11 +105,6 @@ class Result:
     speed : float
         m/s.
     coupling : str
-    dt : float
-        Step used, s.
-    dt_criterion : str
-        Which criterion chose dt.
-    steps_per_unit : int
     time : ndarray, (n_t,)
         s, covering the passage of the reported unit (front magnet entering to rear leaving),
         or the whole run with ``SolverSettings(keep_history=True)``.
@@ -45,28 +121,19 @@ class Result:
         Its modal coordinates, m.
     obs_xi : ndarray, (n_obs,)
         Observation points x / L.
-    peak_deflection : ndarray, (n_obs,)
+    max_deflection : ndarray, (n_obs,)
         max |w| at the observation points over passage and free vibration, m.
     unit_peaks : ndarray, (n_released, n_obs)
         The same for every unit released, in order (shows the approach to steady state), m.
     static_deflection : float
         y_m = W L^3 / (48 EI) with W the whole vehicle's weight, m.
-    units_simulated : int
-    steady_state : bool
-        Whether the steady-state tolerance was met within ``max_units``.
-    change_history : ndarray
-        Change of the entry state per unit (units of y_m).
-    extrapolations, rhs_evals, steps, passes_total, passes_max : int
-        Cost counters: fixed-point extrapolations, right-hand-side evaluations, steps, and
-        partitioned passes (iterated/staggered).
+    solver : SolverInfo
+        The step, the cost counters and how the run ended.
     """
 
     case: Case
     speed: float
     coupling: str
-    dt: float
-    dt_criterion: str
-    steps_per_unit: int
     time: np.ndarray
     dof_labels: tuple[str, ...]
     displacement: np.ndarray
@@ -77,18 +144,19 @@ class Result:
     unit_time: np.ndarray
     unit_modal: np.ndarray
     obs_xi: np.ndarray
-    peak_deflection: np.ndarray
+    max_deflection: np.ndarray
     unit_peaks: np.ndarray
     static_deflection: float
-    units_simulated: int
-    steady_state: bool
-    change_history: np.ndarray
-    extrapolations: int = 0
-    rhs_evals: int = 0
-    steps: int = 0
-    passes_total: int = 0
-    passes_max: int = 0
-    extra: dict = field(default_factory=dict)
+    solver: SolverInfo
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Result):
+            return NotImplemented
+        return (self.case == other.case and self.solver == other.solver
+                and all(schema.values_equal(getattr(self, f.name), getattr(other, f.name))
+                        for f in schema.RESULT_FIELDS))
+
+    __hash__ = None  # type: ignore[assignment]
 
     # ------------------------------------------------------------------ derived
     @property
@@ -102,10 +170,10 @@ class Result:
         return self.speed / self.critical_speed
 
     @property
-    def deflection_ratio(self) -> dict[str, float]:
-        """Y_g = max |w| / y_m keyed by xi as a string (``"0.5"``, ``"1.5"``)."""
-        return {f"{xi:g}": float(p / self.static_deflection)
-                for xi, p in zip(self.obs_xi, self.peak_deflection, strict=True)}
+    def deflection_ratio(self) -> dict[float, float]:
+        """Y_g = max |w| / y_m keyed by xi (``{0.5: ..., 1.5: ...}``)."""
+        return {float(xi): float(p / self.static_deflection)
+                for xi, p in zip(self.obs_xi, self.max_deflection, strict=True)}
 
     def _rows(self, prefix: str) -> np.ndarray:
         return np.array([i for i, lab in enumerate(self.dof_labels) if lab.startswith(prefix)])
@@ -126,27 +194,34 @@ class Result:
         return gw.deflection(self.unit_modal, np.atleast_1d(xi) * gw.span_length)
 
     def summary(self) -> dict:
-        """Scalar metrics (SI; accelerations also in g) as a JSON-able dict."""
+        """Scalar metrics (SI; accelerations also in g) as a JSON-able dict.
+
+        This is the document ``maglevsim run --json`` prints. Deflections are keyed by xi as
+        floats (JSON writes them as ``"0.5"``). The keys of :data:`maglevsim.schema.JSON_ALIASES`
+        (``max_car_accel``, ...) are kept next to their current names for the tools that read
+        the JSON.
+        """
         car = self.car_acceleration
         mag = self.magnet_acceleration
         max_car = float(np.abs(car).max())
         max_mag = float(np.abs(mag).max())
-        return {
+        out = {
             "speed": float(self.speed),
             "speed_ratio": float(self.speed_ratio),
             "critical_speed": float(self.critical_speed),
             "crossing_frequency": float(self.speed / self.case.guideway.span_length),
             "static_deflection": float(self.static_deflection),
-            "max_deflection": {f"{xi:g}": float(p) for xi, p in
-                               zip(self.obs_xi, self.peak_deflection, strict=True)},
+            "max_deflection": {float(xi): float(p) for xi, p in
+                               zip(self.obs_xi, self.max_deflection, strict=True)},
             "max_deflection_ratio": self.deflection_ratio,
-            "max_car_accel": max_car,
-            "max_car_accel_g": max_car / GRAVITY,
-            "car_accel_peak_to_peak": [float(v) for v in np.ptp(car, axis=1)],
-            "max_magnet_accel": max_mag,
-            "max_magnet_accel_g": max_mag / GRAVITY,
+            "max_car_acceleration": max_car,
+            "max_car_acceleration_g": max_car / GRAVITY,
+            "car_acceleration_peak_to_peak": [float(v) for v in np.ptp(car, axis=1)],
+            "max_magnet_acceleration": max_mag,
+            "max_magnet_acceleration_g": max_mag / GRAVITY,
             "units_simulated": int(self.units_simulated),
             "steady_state": bool(self.steady_state),
+            "message": self.solver.message,
             "dt": float(self.dt),
             "dt_criterion": self.dt_criterion,
             "coupling": self.coupling,
@@ -156,25 +231,13 @@ class Result:
             "n_modes": self.case.guideway.n_modes,
             "extrapolations": int(self.extrapolations),
             "rhs_evals": int(self.rhs_evals),
+            "steps": int(self.steps),
             "passes_max": int(self.passes_max),
-            "passes_mean": float(self.passes_total / max(1, self.steps)),
+            "passes_mean": float(self.solver.passes_mean),
         }
-
-    def to_xarray(self):
-        """The run as an :class:`xarray.Dataset` with dims (dof, time), (magnet, time),
-        (mode, unit_time), (xi), ...; the case as TOML in ``attrs["case_toml"]``
-        (:mod:`maglevsim.io`, which imports xarray: not at this module's import)."""
-        from . import io
-
-        return io.result_to_xarray(self)
-
-    @classmethod
-    def from_xarray(cls, ds) -> Result:
-        """Rebuild a run from :meth:`to_xarray`'s dataset (:func:`maglevsim.io.load` reads
-        a file)."""
-        from . import io
-
-        return io.result_from_xarray(ds)
+        for old, new in schema.JSON_ALIASES.items():
+            out[old] = out[new]
+        return out
 
     def periodic_car_acceleration(self, duration: float) -> tuple[np.ndarray, np.ndarray]:
         """Car-body accelerations over at least ``duration`` s, from the steady-state period.
@@ -216,3 +279,16 @@ class Result:
         from . import plotting
 
         return plotting.plot_result(self, kind, ax=ax)
+
+
+def _solver_property(f: schema.Field) -> property:
+    def get(self: Result):
+        return getattr(self.solver, f.name)
+
+    unit = f" ({f.units})" if f.units else ""
+    return property(get, doc=f"{f.long_name}{unit}: ``self.solver.{f.name}``.")
+
+
+for _f in schema.SOLVER_FIELDS:  # res.dt, res.units_simulated, ...: read from res.solver
+    setattr(Result, _f.name, _solver_property(_f))
+del _f

@@ -8,7 +8,7 @@ import numpy as np
 
 from .case import Case
 from .errors import ParameterError, check_positive
-from .results import Result
+from .results import Result, SolverInfo, run_message
 from .solver import System, choose_step, run_steady, scheme_code, slots_needed
 
 __all__ = ["simulate", "resolve_speed"]
@@ -52,7 +52,7 @@ def simulate(case: Case, speed: float | None = None, *, speed_ratio: float | Non
     >>> import maglevsim as ms
     >>> case = ms.presets.cai_chen(n_modes=3)
     >>> res = ms.simulate(case, speed_ratio=0.3, coupling="uncoupled")
-    >>> round(res.deflection_ratio["0.5"], 2)
+    >>> round(res.deflection_ratio[0.5], 2)
     1.37
     """
     v = resolve_speed(case, speed, speed_ratio)
@@ -85,18 +85,19 @@ def simulate(case: Case, speed: float | None = None, *, speed_ratio: float | Non
     for arr in (y, yd, ydd, force, u, unit_modal, peak):
         if not np.all(np.isfinite(arr)):  # pragma: no cover - guarded in the driver
             raise RuntimeError("non-finite values in a result")
-    return Result(
-        case=case, speed=v, coupling=coupling, dt=step.dt, dt_criterion=step.criterion,
-        steps_per_unit=step.steps_per_unit, time=time,
-        dof_labels=tuple(case.vehicle.dof_labels), displacement=y, velocity=yd,
-        acceleration=ydd, magnet_force=force, guideway_input=u, unit_time=unit_time,
-        unit_modal=unit_modal, obs_xi=obs, peak_deflection=peak, unit_peaks=raw.unit_peaks,
-        static_deflection=y_m, units_simulated=raw.units_simulated,
-        steady_state=raw.converged, change_history=raw.change_history,
+    solver = SolverInfo(
+        dt=step.dt, dt_criterion=step.criterion, steps_per_unit=step.steps_per_unit,
+        dt_aligned=bool(step.aligned), stability_limit=float(step.stability_limit),
+        n_slots=int(system.n_slots), units_simulated=raw.units_simulated,
+        steady_state=raw.converged,
+        message=run_message(raw.converged, raw.units_simulated, raw.change_history,
+                            settings.steady_tol, settings.max_units),
         extrapolations=raw.extrapolations, rhs_evals=raw.rhs_evals, steps=raw.steps,
         passes_total=raw.passes_total, passes_max=raw.passes_max,
-        extra={"aligned": step.aligned, "stability_limit": step.stability_limit,
-               "n_slots": system.n_slots},
-    )
-
-
+        change_history=raw.change_history)
+    return Result(
+        case=case, speed=v, coupling=coupling, time=time,
+        dof_labels=tuple(case.vehicle.dof_labels), displacement=y, velocity=yd,
+        acceleration=ydd, magnet_force=force, guideway_input=u, unit_time=unit_time,
+        unit_modal=unit_modal, obs_xi=obs, max_deflection=peak, unit_peaks=raw.unit_peaks,
+        static_deflection=y_m, solver=solver)

@@ -44,11 +44,13 @@ import os
 import tempfile
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from . import schema
 from .case import Case
 from .errors import ParameterError, check_choice, check_int, check_positive
 from .files import atomic_write
@@ -57,24 +59,24 @@ from .simulate import simulate
 from .solver import scheme_code
 from .vehicle import GRAVITY
 
-__all__ = ["sweep", "SweepResult", "METRICS", "SCHEDULERS", "CHECKPOINT_FORMAT"]
+__all__ = ["sweep", "SweepResult", "Point", "point_metrics", "METRICS", "SCHEDULERS",
+           "CHECKPOINT_FORMAT"]
 
 #: the values of ``scheduler``
 SCHEDULERS = ("processes", "dask")
 
 #: version of the checkpoint files' layout (part of every point's hash)
-CHECKPOINT_FORMAT = 2
+CHECKPOINT_FORMAT = 3
 
-#: the metrics over speed that :meth:`SweepResult.metric` knows: name -> (unit, long name)
+#: the metrics over speed that :meth:`SweepResult.metric` knows: name -> (units, long name);
+#: ``deflection_ratio`` and the ``metric`` names of :data:`maglevsim.schema.SWEEP_FIELDS`
 METRICS = {
-    "deflection_ratio": ("-", "max |w| / y_m"),
-    "deflection": ("m", "max |w|"),
-    "car_accel": ("m/s^2", "max |car-body acceleration|"),
-    "car_accel_peak_to_peak": ("m/s^2", "car-body acceleration, peak to peak (largest car)"),
-    "magnet_accel": ("m/s^2", "max |magnet acceleration|"),
-    "a_w": ("m/s^2", "ISO 2631-1 weighted r.m.s. car-body acceleration (largest car)"),
-    "sperling_wz": ("-", "Sperling ride index Wz, vertical (largest car)"),
+    "deflection_ratio": ("1", "max |w| / y_m"),
+    **{f.metric: (f.units, f.long_name) for f in schema.SWEEP_FIELDS if f.metric},
 }
+
+_FIELDS = schema.by_name(schema.SWEEP_FIELDS)
+_BY_METRIC = {f.metric: f for f in schema.SWEEP_FIELDS if f.metric}
 
 
 # ---------------------------------------------------------------------------------- result
@@ -82,30 +84,33 @@ METRICS = {
 class SweepResult:
     """Summary metrics of the steady-state passage at each speed of a sweep.
 
-    Arrays have speed as their first axis, in the order the speeds were given. Equality
+    Arrays have speed as their first axis, in the order the speeds were given. Every field of
+    :data:`maglevsim.schema.SWEEP_FIELDS` is an attribute (kept in :attr:`data`). Equality
     (``==``) compares the case, the coupling and every array exactly.
 
     Attributes
     ----------
     case : Case
     coupling : str
-    speed : ndarray, (n_speed,)
-        m/s.
     obs_xi : ndarray, (n_obs,)
         Observation points x / L (midspan of each span of the unit).
     static_deflection : float
         y_m = W L^3 / (48 EI) with W the whole vehicle's weight, m.
+    data : dict of str -> ndarray
+        One array per field of :data:`~maglevsim.schema.SWEEP_FIELDS`, readable as attributes:
+    speed : ndarray, (n_speed,)
+        m/s.
     max_deflection : ndarray, (n_speed, n_obs)
         max |w| at the observation points over the passage and the free vibration, m.
-    max_car_accel : ndarray, (n_speed,)
+    max_car_acceleration : ndarray, (n_speed,)
         max |car-body heave acceleration| over all cars, m/s^2.
-    max_car_accel_car_idx : ndarray of int, (n_speed,)
+    max_car_acceleration_car_idx : ndarray of int, (n_speed,)
         The car (0-based) where that maximum occurs.
-    car_accel_peak_to_peak : ndarray, (n_speed, n_cars)
+    car_acceleration_peak_to_peak : ndarray, (n_speed, n_cars)
         Peak-to-peak car-body acceleration of each car, m/s^2.
-    max_magnet_accel : ndarray, (n_speed,)
+    max_magnet_acceleration : ndarray, (n_speed,)
         max |magnet acceleration| over all magnets, m/s^2.
-    max_magnet_accel_magnet_idx : ndarray of int, (n_speed,)
+    max_magnet_acceleration_magnet_idx : ndarray of int, (n_speed,)
         The magnet (0-based, car-major) where that maximum occurs.
     a_w : ndarray, (n_speed, n_cars)
         ISO 2631-1 Wk-weighted r.m.s. car-body acceleration, m/s^2
@@ -120,27 +125,33 @@ class SweepResult:
     dt_criterion : tuple of str, (n_speed,)
         Which criterion chose each step.
     extra : dict of str -> ndarray
-        Further metrics (for example ride comfort), each with speed as its first axis.
+        Further metrics (:func:`sweep`'s ``metrics``), each with speed as its first axis.
     """
 
     case: Case
     coupling: str
-    speed: np.ndarray
     obs_xi: np.ndarray
     static_deflection: float
-    max_deflection: np.ndarray
-    max_car_accel: np.ndarray
-    max_car_accel_car_idx: np.ndarray
-    car_accel_peak_to_peak: np.ndarray
-    max_magnet_accel: np.ndarray
-    max_magnet_accel_magnet_idx: np.ndarray
-    a_w: np.ndarray
-    sperling_wz: np.ndarray
-    units_simulated: np.ndarray
-    steady_state: np.ndarray
-    dt: np.ndarray
-    dt_criterion: tuple[str, ...]
+    data: dict
     extra: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        names = set(self.data)
+        if names != set(_FIELDS):
+            raise ValueError("SweepResult.data needs exactly the fields of "
+                             f"schema.SWEEP_FIELDS; missing {sorted(set(_FIELDS) - names)}, "
+                             f"unknown {sorted(names - set(_FIELDS))}")
+        object.__setattr__(self, "data", {f.name: f.coerce(self.data[f.name])
+                                          for f in schema.SWEEP_FIELDS})
+
+    def __getattr__(self, name: str) -> Any:
+        data = self.__dict__.get("data")  # not self.data: no recursion while unpickling
+        if data is not None and name in data:
+            return data[name]
+        raise AttributeError(f"'SweepResult' object has no attribute {name!r}")
+
+    def __dir__(self) -> list[str]:
+        return sorted({*super().__dir__(), *_FIELDS})
 
     # ------------------------------------------------------------------ derived
     def __len__(self) -> int:
@@ -167,14 +178,14 @@ class SweepResult:
         return self.max_deflection / self.static_deflection
 
     @property
-    def max_car_accel_g(self) -> np.ndarray:
+    def max_car_acceleration_g(self) -> np.ndarray:
         """max |car-body acceleration| in g, (n_speed,)."""
-        return self.max_car_accel / GRAVITY
+        return self.max_car_acceleration / GRAVITY
 
     @property
-    def max_magnet_accel_g(self) -> np.ndarray:
+    def max_magnet_acceleration_g(self) -> np.ndarray:
         """max |magnet acceleration| in g, (n_speed,)."""
-        return self.max_magnet_accel / GRAVITY
+        return self.max_magnet_acceleration / GRAVITY
 
     # ------------------------------------------------------------------ metrics
     def _xi_column(self, xi: float) -> int:
@@ -194,6 +205,12 @@ class SweepResult:
         xi : float, optional
             Observation point x / L for ``deflection_ratio`` and ``deflection``; default the
             largest value over all observation points.
+
+        Raises
+        ------
+        ParameterError
+            For an unknown ``name`` (naming the allowed ones), an ``xi`` that is not an
+            observation point, or an extra metric that is not 1-D.
         """
         if name in self.extra and name not in METRICS:
             arr = np.asarray(self.extra[name])
@@ -202,17 +219,15 @@ class SweepResult:
                                      f"(extra[{name!r}] has shape {arr.shape})")
             return arr
         check_choice("metric", name, [*METRICS, *self.extra])
-        if name in ("deflection_ratio", "deflection"):
-            table = self.max_deflection_ratio if name == "deflection_ratio" else \
-                self.max_deflection
-            return table.max(axis=1) if xi is None else table[:, self._xi_column(xi)]
-        if name == "car_accel":
-            return self.max_car_accel
-        if name == "car_accel_peak_to_peak":
-            return self.car_accel_peak_to_peak.max(axis=1)
-        if name in ("a_w", "sperling_wz"):
-            return getattr(self, name).max(axis=1)
-        return self.max_magnet_accel
+        if name == "deflection_ratio":
+            table = self.max_deflection_ratio
+        else:
+            table = self.data[_BY_METRIC[name].name]
+        if table.ndim == 1:
+            return table
+        if "xi" in _BY_METRIC.get(name, _FIELDS["max_deflection"]).dims and xi is not None:
+            return table[:, self._xi_column(xi)]
+        return table.max(axis=1)
 
     def argmax(self, name: str, *, xi: float | None = None) -> int:
         """Index of the speed at which ``metric(name, xi=xi)`` peaks (the first, on ties)."""
@@ -221,35 +236,28 @@ class SweepResult:
     def at(self, index: int) -> dict:
         """Every metric at speed number ``index``, as a JSON-able dict (the concurrent values).
 
-        Deflections are keyed by xi as a string (``"0.5"``, ``"1.5"``); car and magnet indices
-        are 0-based.
+        Fields over (speed, xi) are dicts keyed by xi as a float (``{0.5: ..., 1.5: ...}``),
+        fields over (speed, car) lists; car and magnet indices are 0-based. Also
+        ``speed_ratio``, ``max_deflection_ratio`` and the accelerations in g.
         """
         i = check_int("index", index, -len(self), len(self) - 1)
-        xis = [f"{x:g}" for x in self.obs_xi]
-        row = {
-            "index": i % len(self),
-            "speed": float(self.speed[i]),
-            "speed_ratio": float(self.speed_ratio[i]),
-            "max_deflection": dict(zip(xis, map(float, self.max_deflection[i]), strict=True)),
-            "max_deflection_ratio": dict(zip(xis, map(float, self.max_deflection_ratio[i]),
-                                             strict=True)),
-            "max_car_accel": float(self.max_car_accel[i]),
-            "max_car_accel_g": float(self.max_car_accel_g[i]),
-            "max_car_accel_car_idx": int(self.max_car_accel_car_idx[i]),
-            "car_accel_peak_to_peak": [float(v) for v in self.car_accel_peak_to_peak[i]],
-            "max_magnet_accel": float(self.max_magnet_accel[i]),
-            "max_magnet_accel_g": float(self.max_magnet_accel_g[i]),
-            "max_magnet_accel_magnet_idx": int(self.max_magnet_accel_magnet_idx[i]),
-            "a_w": [float(v) for v in self.a_w[i]],
-            "sperling_wz": [float(v) for v in self.sperling_wz[i]],
-            "units_simulated": int(self.units_simulated[i]),
-            "steady_state": bool(self.steady_state[i]),
-            "dt": float(self.dt[i]),
-            "dt_criterion": self.dt_criterion[i],
-        }
+        xis = [float(x) for x in self.obs_xi]
+
+        def value(f: schema.Field, arr: Any) -> Any:
+            v = np.asarray(arr)[i].tolist() if f.dtype != "str" else arr[i]
+            return dict(zip(xis, v, strict=True)) if f.dims[1:] == ("xi",) else v
+
+        row: dict[str, Any] = {"index": i % len(self)}
+        for f in schema.SWEEP_FIELDS:
+            row[f.name] = value(f, self.data[f.name])
+        row["speed_ratio"] = float(self.speed_ratio[i])
+        row["max_deflection_ratio"] = value(_FIELDS["max_deflection"],
+                                            self.max_deflection_ratio)
+        row["max_car_acceleration_g"] = float(self.max_car_acceleration_g[i])
+        row["max_magnet_acceleration_g"] = float(self.max_magnet_acceleration_g[i])
         for key, arr in self.extra.items():
-            value = np.asarray(arr)[i]
-            row[key] = value.tolist() if isinstance(value, np.ndarray) else value.item()
+            v = np.asarray(arr)[i]
+            row[key] = v.tolist() if isinstance(v, np.ndarray) else v.item()
         return row
 
     def peak(self, name: str, *, xi: float | None = None) -> dict:
@@ -261,7 +269,7 @@ class SweepResult:
         >>> sw = sweep(ms.presets.cai_chen(n_modes=3), speed_ratio=[0.3, 0.6],
         ...            coupling="uncoupled")
         >>> p = sw.peak("deflection_ratio", xi=0.5)
-        >>> p["index"], p["value"] == p["max_deflection_ratio"]["0.5"]
+        >>> p["index"], p["value"] == p["max_deflection_ratio"][0.5]
         (1, True)
         """
         values = self.metric(name, xi=xi)
@@ -277,36 +285,20 @@ class SweepResult:
                              if k not in METRICS and np.ndim(v) == 1)]
         return {name: self.peak(name) for name in names}
 
-    # ------------------------------------------------------------------ equality, files
+    # ------------------------------------------------------------------ equality, plots
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, SweepResult):
             return NotImplemented
-        if (self.case != other.case or self.coupling != other.coupling
-                or self.static_deflection != other.static_deflection
-                or tuple(self.dt_criterion) != tuple(other.dt_criterion)
-                or set(self.extra) != set(other.extra)):
+        if self.case != other.case or set(self.extra) != set(other.extra):
             return False
-        names = ("speed", "obs_xi", "max_deflection", "max_car_accel", "max_car_accel_car_idx",
-                 "car_accel_peak_to_peak", "max_magnet_accel", "max_magnet_accel_magnet_idx",
-                 "a_w", "sperling_wz", "units_simulated", "steady_state", "dt")
-        pairs = [(getattr(self, n), getattr(other, n)) for n in names]
-        pairs += [(self.extra[k], other.extra[k]) for k in self.extra]
-        return all(np.array_equal(np.asarray(a), np.asarray(b)) for a, b in pairs)
+        if not all(schema.values_equal(getattr(self, f.name), getattr(other, f.name))
+                   for f in schema.SWEEP_HEADER):
+            return False
+        pairs = [(self.data[n], other.data[n]) for n in _FIELDS]
+        pairs += [(np.asarray(self.extra[k]), np.asarray(other.extra[k])) for k in self.extra]
+        return all(schema.values_equal(a, b) for a, b in pairs)
 
     __hash__ = None  # type: ignore[assignment]
-
-    def to_xarray(self):
-        """An :class:`xarray.Dataset` with dims (speed, xi, car) (:mod:`maglevsim.io`)."""
-        from . import io
-
-        return io.sweep_to_xarray(self)
-
-    @classmethod
-    def from_xarray(cls, ds) -> SweepResult:
-        """Rebuild a sweep from :meth:`to_xarray`'s dataset (:mod:`maglevsim.io`)."""
-        from . import io
-
-        return io.sweep_from_xarray(ds)
 
     def plot(self, metric: str = "deflection_ratio", ax=None):
         """Draw ``metric`` against v / v_c (:func:`maglevsim.plotting.plot_sweep`)."""
@@ -316,31 +308,45 @@ class SweepResult:
 
 
 # ---------------------------------------------------------------------------------- points
+class Point:
+    """One run as the ``point`` functions of :data:`maglevsim.schema.SWEEP_FIELDS` see it.
+
+    Attributes
+    ----------
+    result : Result
+    car : ndarray, (n_cars,)
+        max |car-body acceleration| of each car, m/s^2.
+    magnet : ndarray, (n_magnets,)
+        max |magnet acceleration| of each magnet, m/s^2.
+    ride : list of dict
+        :meth:`maglevsim.Result.comfort` of each car on one steady-state period (exact lines).
+    """
+
+    def __init__(self, result: Result) -> None:
+        self.result = result
+
+    @cached_property
+    def car(self) -> np.ndarray:
+        return np.abs(self.result.car_acceleration).max(axis=1)
+
+    @cached_property
+    def magnet(self) -> np.ndarray:
+        return np.abs(self.result.magnet_acceleration).max(axis=1)
+
+    @cached_property
+    def ride(self) -> list[dict]:
+        return self.result.comfort(duration=0.0, criteria=())
+
+
 def point_metrics(res: Result) -> dict:
-    """The per-speed metrics a :class:`SweepResult` keeps, from one run, as a JSON-able dict.
+    """The per-speed metrics a :class:`SweepResult` keeps, from one run, as a JSON-able dict
+    (one entry per field of :data:`maglevsim.schema.SWEEP_FIELDS`).
 
     JSON keeps floats exactly (``repr`` round trip), so a checkpointed point reads back
     bit for bit.
     """
-    car = np.abs(res.car_acceleration).max(axis=1)
-    mag = np.abs(res.magnet_acceleration).max(axis=1)
-    ci, mi = int(np.argmax(car)), int(np.argmax(mag))
-    ride = res.comfort(duration=0.0, criteria=())  # one steady-state period: exact lines
-    return {
-        "a_w": [float(c["a_w"]) for c in ride],
-        "sperling_wz": [float(c["sperling_wz"]) for c in ride],
-        "speed": float(res.speed),
-        "max_deflection": [float(p) for p in res.peak_deflection],
-        "max_car_accel": float(car[ci]),
-        "max_car_accel_car_idx": ci,
-        "car_accel_peak_to_peak": [float(v) for v in np.ptp(res.car_acceleration, axis=1)],
-        "max_magnet_accel": float(mag[mi]),
-        "max_magnet_accel_magnet_idx": mi,
-        "units_simulated": int(res.units_simulated),
-        "steady_state": bool(res.steady_state),
-        "dt": float(res.dt),
-        "dt_criterion": str(res.dt_criterion),
-    }
+    p = Point(res)
+    return {f.name: np.asarray(f.point(p)).tolist() for f in schema.SWEEP_FIELDS}
 
 
 def _jsonable(value: Any) -> Any:
@@ -372,12 +378,13 @@ def _callable_name(fn: Callable | None) -> str | None:
 
 def point_key(case: Case, coupling: str, speed: float, metrics: Callable | None = None) -> str:
     """Hash naming a point's checkpoint: of the whole case, the coupling, the speed, the
-    extra-metrics function and the maglevsim version."""
+    extra-metrics function, the fields of :data:`maglevsim.schema.SWEEP_FIELDS` and the
+    maglevsim version."""
     from . import __version__
 
     doc = {"format": CHECKPOINT_FORMAT, "version": __version__, "case": case.to_dict(),
            "coupling": coupling, "speed": repr(float(speed)),
-           "metrics": _callable_name(metrics)}
+           "metrics": _callable_name(metrics), "fields": list(_FIELDS)}
     text = json.dumps(doc, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:32]
 
@@ -391,7 +398,8 @@ def _read_checkpoint(path: Path, key: str) -> dict | None:
         doc = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
-    if not isinstance(doc, dict) or doc.get("key") != key or "metrics" not in doc:
+    if (not isinstance(doc, dict) or doc.get("key") != key
+            or not isinstance(doc.get("metrics"), dict) or not set(_FIELDS) <= set(doc["metrics"])):
         return None
     return doc["metrics"]
 
@@ -446,27 +454,12 @@ def _assemble(case: Case, coupling: str, speeds: np.ndarray, points: list[dict])
         except (KeyError, ValueError):
             raise ValueError(f"sweep metric {name!r} does not have the same shape at every "
                              "speed") from None
+    data = {f.name: [p[f.name] for p in points] for f in schema.SWEEP_FIELDS}
+    data["speed"] = np.array(speeds, dtype=float)
     return SweepResult(
-        case=case, coupling=coupling, speed=np.array(speeds, dtype=float),
-        obs_xi=np.asarray(gw.observation_points, dtype=float),
+        case=case, coupling=coupling, obs_xi=np.asarray(gw.observation_points, dtype=float),
         static_deflection=float(gw.static_midspan_deflection(case.vehicle.weight)),
-        max_deflection=np.array([p["max_deflection"] for p in points], dtype=float),
-        max_car_accel=np.array([p["max_car_accel"] for p in points], dtype=float),
-        max_car_accel_car_idx=np.array([p["max_car_accel_car_idx"] for p in points],
-                                       dtype=np.int64),
-        car_accel_peak_to_peak=np.array([p["car_accel_peak_to_peak"] for p in points],
-                                        dtype=float),
-        max_magnet_accel=np.array([p["max_magnet_accel"] for p in points], dtype=float),
-        max_magnet_accel_magnet_idx=np.array([p["max_magnet_accel_magnet_idx"]
-                                              for p in points], dtype=np.int64),
-        a_w=np.array([p["a_w"] for p in points], dtype=float),
-        sperling_wz=np.array([p["sperling_wz"] for p in points], dtype=float),
-        units_simulated=np.array([p["units_simulated"] for p in points], dtype=np.int64),
-        steady_state=np.array([p["steady_state"] for p in points], dtype=bool),
-        dt=np.array([p["dt"] for p in points], dtype=float),
-        dt_criterion=tuple(str(p["dt_criterion"]) for p in points),
-        extra=extras,
-    )
+        data=data, extra=extras)
 
 
 _POOL: dict[str, Any] = {}

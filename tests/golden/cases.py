@@ -61,7 +61,7 @@ def record(res: ms.Result) -> dict:
         "steady_state": bool(res.steady_state),
         "rhs_evals": int(res.rhs_evals),
         "passes_total": int(res.passes_total),
-        "peak_deflection": [float(p).hex() for p in res.peak_deflection],
+        "peak_deflection": [float(p).hex() for p in res.max_deflection],
         "car_accel_max": float(np.abs(res.car_acceleration).max()).hex(),
         "magnet_accel_max": float(np.abs(res.magnet_acceleration).max()).hex(),
         "sha_displacement": _sha(res.displacement),

@@ -15,12 +15,12 @@ from .results import (
 from .sweeps import (
     SWEEP_KINDS,
     plot_sweep,
-    plot_sweep_car_accel,
+    plot_sweep_car_acceleration,
     plot_sweep_deflection_ratio,
-    plot_sweep_magnet_accel,
+    plot_sweep_magnet_acceleration,
 )
 
 __all__ = ["KINDS", "plot_result", "plot_midspan_deflection", "plot_car_acceleration",
            "plot_magnet_acceleration",
-           "SWEEP_KINDS", "plot_sweep", "plot_sweep_deflection_ratio", "plot_sweep_car_accel",
-           "plot_sweep_magnet_accel"]
+           "SWEEP_KINDS", "plot_sweep", "plot_sweep_deflection_ratio",
+           "plot_sweep_car_acceleration", "plot_sweep_magnet_acceleration"]

@@ -24,15 +24,15 @@ def fig3(study, axes=None):
     if axes is None:
         _, axes = _new(3, figsize=(7, 9))
     styles = {"coupled": "-", "uncoupled": "--"}
-    colors = {("single", "0.5"): "C0", ("two-span", "0.5"): "C1", ("two-span", "1.5"): "C2"}
+    colors = {("single", 0.5): "C0", ("two-span", 0.5): "C1", ("two-span", 1.5): "C2"}
     for (gw, coupling), sw in study.fig3.items():
         a = sw.speed_ratio
-        for k, xi in enumerate(f"{x:g}" for x in sw.obs_xi):
+        for k, xi in enumerate(float(x) for x in sw.obs_xi):
             axes[0].plot(a, sw.max_deflection_ratio[:, k], styles[coupling],
-                         color=colors[(gw, xi)], label=f"{gw}, xi = {xi}, {coupling}")
-        axes[1].plot(a, sw.max_magnet_accel, styles[coupling], color=colors[(gw, "0.5")],
+                         color=colors[(gw, xi)], label=f"{gw}, xi = {xi:g}, {coupling}")
+        axes[1].plot(a, sw.max_magnet_acceleration, styles[coupling], color=colors[(gw, 0.5)],
                      label=f"{gw}, {coupling}")
-        axes[2].plot(a, sw.max_car_accel, styles[coupling], color=colors[(gw, "0.5")],
+        axes[2].plot(a, sw.max_car_acceleration, styles[coupling], color=colors[(gw, 0.5)],
                      label=f"{gw}, {coupling}")
     axes[0].set_ylabel("Y_g = max |w| / y_m (-)")
     axes[1].set_ylabel("max magnet acceleration (m/s^2)")

@@ -8,8 +8,8 @@ import numpy as np
 
 from ..errors import check_choice
 
-__all__ = ["SWEEP_KINDS", "plot_sweep", "plot_sweep_deflection_ratio", "plot_sweep_car_accel",
-           "plot_sweep_magnet_accel", "plot_sweep_comfort"]
+__all__ = ["SWEEP_KINDS", "plot_sweep", "plot_sweep_deflection_ratio",
+           "plot_sweep_car_acceleration", "plot_sweep_magnet_acceleration", "plot_sweep_comfort"]
 
 
 def _axes(ax):
@@ -54,25 +54,25 @@ def plot_sweep_deflection_ratio(sw, ax=None):
     return ax
 
 
-def plot_sweep_car_accel(sw, ax=None, *, units: str = "m/s^2"):
+def plot_sweep_car_acceleration(sw, ax=None, *, units: str = "m/s^2"):
     """Largest car-body acceleration against v / v_c (``units``: ``"m/s^2"`` or ``"g"``)."""
     ax = _axes(ax)
     check_choice("units", units, ("m/s^2", "g"))
     scale = 1.0 if units == "m/s^2" else 1.0 / 9.81
-    _line(sw, ax, sw.max_car_accel, "max |a|", scale)
-    ptp = sw.car_accel_peak_to_peak.max(axis=1)
+    _line(sw, ax, sw.max_car_acceleration, "max |a|", scale)
+    ptp = sw.car_acceleration_peak_to_peak.max(axis=1)
     _line(sw, ax, ptp, "peak to peak (largest car)", scale)
     _decorate(sw, ax, f"car-body acceleration ({units})")
     ax.legend(loc="best", fontsize="small")
     return ax
 
 
-def plot_sweep_magnet_accel(sw, ax=None, *, units: str = "m/s^2"):
+def plot_sweep_magnet_acceleration(sw, ax=None, *, units: str = "m/s^2"):
     """Largest magnet acceleration against v / v_c (``units``: ``"m/s^2"`` or ``"g"``)."""
     ax = _axes(ax)
     check_choice("units", units, ("m/s^2", "g"))
     scale = 1.0 if units == "m/s^2" else 1.0 / 9.81
-    _line(sw, ax, sw.max_magnet_accel, None, scale)
+    _line(sw, ax, sw.max_magnet_acceleration, None, scale)
     _decorate(sw, ax, f"max |magnet acceleration| ({units})")
     if not np.all(sw.steady_state):
         ax.legend(loc="best", fontsize="small")
@@ -98,8 +98,8 @@ def plot_sweep_comfort(sw, ax=None):
 #: the kinds of :func:`plot_sweep` (and of ``maglevsim plot`` for a sweep file)
 SWEEP_KINDS = {
     "deflection_ratio": plot_sweep_deflection_ratio,
-    "car_accel": plot_sweep_car_accel,
-    "magnet_accel": plot_sweep_magnet_accel,
+    "car_acceleration": plot_sweep_car_acceleration,
+    "magnet_acceleration": plot_sweep_magnet_acceleration,
     "comfort": plot_sweep_comfort,
 }
 
@@ -110,7 +110,7 @@ def plot_sweep(sweep_result, metric: str = "deflection_ratio", ax=None):
     Parameters
     ----------
     sweep_result : maglevsim.sweep.SweepResult
-    metric : {"deflection_ratio", "car_accel", "magnet_accel", "comfort"}
+    metric : {"deflection_ratio", "car_acceleration", "magnet_acceleration", "comfort"}
     ax : matplotlib Axes, optional
 
     Returns

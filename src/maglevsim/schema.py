@@ -1,0 +1,213 @@
+"""The results schema: every field of :class:`~maglevsim.Result`, :class:`SolverInfo` and
+:class:`~maglevsim.sweep.SweepResult`, declared once.
+
+Each table row (:class:`Field`) gives a field's name (the Python attribute and the netCDF
+variable or attribute), its dimensions, units, long name and dtype. The tables drive equality
+(``==``), the sweep's per-point checkpoints, ``to_xarray`` / ``from_xarray`` and so the netCDF
+files (:mod:`maglevsim.io`), :meth:`SweepResult.at` and :meth:`SweepResult.metric`.
+
+Adding a sweep metric is one line in :data:`SWEEP_FIELDS`: a :class:`Field` with a ``point``
+function (the value at one speed from a :class:`~maglevsim.sweep.Point`) and, to make
+:meth:`SweepResult.metric` / ``peak`` know it, a ``metric`` name.
+
+This module imports only numpy: physics modules may import it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+__all__ = ["Field", "RESULT_FIELDS", "SOLVER_FIELDS", "SWEEP_HEADER", "SWEEP_FIELDS",
+           "JSON_ALIASES", "FORMAT1_NAMES", "DTYPES", "by_name", "values_equal"]
+
+#: the dtypes a field may have
+DTYPES = ("float64", "int64", "bool", "str")
+
+
+@dataclass(frozen=True)
+class Field:
+    """One field of a results object.
+
+    Attributes
+    ----------
+    name : str
+        Attribute name; also the netCDF variable (or, for a scalar, attribute) unless ``var``.
+    dims : tuple of str
+        Dimension names, ``()`` for a scalar (stored as a netCDF attribute).
+    units : str
+        SI units; ``"1"`` for a dimensionless ratio, ``""`` for counts, indices, flags, labels.
+    long_name : str
+        What it is, in words.
+    dtype : {"float64", "int64", "bool", "str"}
+        Arrays of str are kept as tuples of str.
+    var : str, optional
+        netCDF name when it differs from ``name`` (coordinates: ``obs_xi`` is ``xi``).
+    point : callable, optional
+        Sweep fields only: ``point(p) -> value`` at one speed, ``p`` a
+        :class:`maglevsim.sweep.Point`; a float, int, bool, str or a list of them.
+    metric : str, optional
+        Sweep fields only: the name :meth:`SweepResult.metric` knows it by (fields with a
+        second dimension reduce to their maximum over it, or select ``xi``).
+    """
+
+    name: str
+    dims: tuple[str, ...]
+    units: str
+    long_name: str
+    dtype: str = "float64"
+    var: str | None = None
+    point: Callable[[Any], Any] | None = None
+    metric: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.dtype not in DTYPES:  # pragma: no cover - a programming error in the tables
+            raise ValueError(f"field {self.name}: dtype {self.dtype!r} not in {DTYPES}")
+
+    @property
+    def file_name(self) -> str:
+        """Name in a dataset / netCDF file."""
+        return self.var or self.name
+
+    def coerce(self, value: Any) -> Any:
+        """``value`` as this field's type: a Python scalar for ``dims == ()``, else an ndarray
+        (a tuple for ``dtype == "str"``)."""
+        if not self.dims:
+            if self.dtype == "str":
+                return str(value)
+            raw = value.item() if hasattr(value, "item") else value
+            return {"float64": float, "int64": int, "bool": bool}[self.dtype](raw)
+        if self.dtype == "str":
+            return tuple(str(s) for s in np.asarray(value).ravel())
+        return np.asarray(value, dtype=self.dtype)
+
+
+def values_equal(a: Any, b: Any) -> bool:
+    """Exact equality of two field values (arrays: same shape, dtype kind and values)."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        a, b = np.asarray(a), np.asarray(b)
+        if a.dtype.kind != b.dtype.kind:
+            return False
+        return bool(np.array_equal(a, b, equal_nan=a.dtype.kind == "f"))
+    return a == b
+
+
+def by_name(fields: tuple[Field, ...]) -> dict[str, Field]:
+    """``{field.name: field}``."""
+    return {f.name: f for f in fields}
+
+
+# ---------------------------------------------------------------------------------- Result
+#: :class:`maglevsim.Result`, besides ``case`` (stored as TOML) and ``solver``
+RESULT_FIELDS: tuple[Field, ...] = (
+    Field("speed", (), "m/s", "vehicle speed v"),
+    Field("coupling", (), "", "coupling scheme", "str"),
+    Field("static_deflection", (), "m", "y_m = W L^3 / (48 EI), W the whole vehicle's weight"),
+    Field("time", ("time",), "s", "time of the reported unit's passage"),
+    Field("dof_labels", ("dof",), "", "vehicle degree of freedom", "str", var="dof"),
+    Field("displacement", ("dof", "time"), "m (rad for pitch)",
+          "vehicle displacement, absolute, upward positive"),
+    Field("velocity", ("dof", "time"), "m/s (rad/s for pitch)", "vehicle velocity"),
+    Field("acceleration", ("dof", "time"), "m/s^2 (rad/s^2 for pitch)", "vehicle acceleration"),
+    Field("magnet_force", ("magnet", "time"), "N",
+          "force of the magnet on the guideway, upward positive"),
+    Field("guideway_input", ("magnet", "time"), "m", "guideway deflection under the magnet"),
+    Field("unit_time", ("unit_time",), "s",
+          "time of the reported unit's passage and free vibration"),
+    Field("unit_modal", ("mode", "unit_time"), "m", "modal coordinates of the reported unit"),
+    Field("obs_xi", ("xi",), "1", "observation point x / L", var="xi"),
+    Field("max_deflection", ("xi",), "m", "max |w| over the passage and free vibration"),
+    Field("unit_peaks", ("unit", "xi"), "m", "max |w| of each unit released"),
+)
+
+#: :class:`maglevsim.results.SolverInfo`: how the run was computed
+SOLVER_FIELDS: tuple[Field, ...] = (
+    Field("dt", (), "s", "RK4 step"),
+    Field("dt_criterion", (), "", "criterion that chose dt", "str"),
+    Field("steps_per_unit", (), "", "steps per unit crossing", "int64"),
+    Field("dt_aligned", (), "", "every magnet reaches every support at a step boundary",
+          "bool"),
+    Field("stability_limit", (), "s", "RK4 stability limit of dt"),
+    Field("n_slots", (), "", "guideway units held in the ring of slots", "int64"),
+    Field("units_simulated", (), "", "guideway units crossed", "int64"),
+    Field("steady_state", (), "", "steady-state tolerance met (1) or not (0)", "bool"),
+    Field("message", (), "", "how the run ended", "str"),
+    Field("extrapolations", (), "", "fixed-point extrapolations", "int64"),
+    Field("rhs_evals", (), "", "right-hand-side evaluations", "int64"),
+    Field("steps", (), "", "steps taken", "int64"),
+    Field("passes_total", (), "", "partitioned passes, total", "int64"),
+    Field("passes_max", (), "", "partitioned passes, most in one step", "int64"),
+    Field("change_history", ("unit_change",), "1",
+          "change of the entry state per unit, in units of y_m"),
+)
+
+
+# ---------------------------------------------------------------------------------- sweep
+#: :class:`maglevsim.sweep.SweepResult` besides ``case``: one value for the whole sweep
+SWEEP_HEADER: tuple[Field, ...] = (
+    Field("coupling", (), "", "coupling scheme", "str"),
+    Field("static_deflection", (), "m", "y_m = W L^3 / (48 EI), W the whole vehicle's weight"),
+    Field("obs_xi", ("xi",), "1", "observation point x / L", var="xi"),
+)
+
+#: :class:`maglevsim.sweep.SweepResult`: one value per speed (speed the first dimension);
+#: ``p`` is a :class:`maglevsim.sweep.Point` (``p.result``, ``p.car``, ``p.magnet``,
+#: ``p.ride``). Add a metric here, in one line.
+SWEEP_FIELDS: tuple[Field, ...] = (
+    Field("speed", ("speed",), "m/s", "vehicle speed v", point=lambda p: p.result.speed),
+    Field("max_deflection", ("speed", "xi"), "m", "max |w| over the passage and free vibration",
+          point=lambda p: p.result.max_deflection.tolist(), metric="deflection"),
+    Field("max_car_acceleration", ("speed",), "m/s^2",
+          "max |car-body acceleration| over all cars",
+          point=lambda p: p.car.max(), metric="car_acceleration"),
+    Field("max_car_acceleration_car_idx", ("speed",), "",
+          "car (0-based) of max_car_acceleration", "int64", point=lambda p: p.car.argmax()),
+    Field("car_acceleration_peak_to_peak", ("speed", "car"), "m/s^2",
+          "car-body acceleration, peak to peak",
+          point=lambda p: np.ptp(p.result.car_acceleration, axis=1).tolist(),
+          metric="car_acceleration_peak_to_peak"),
+    Field("max_magnet_acceleration", ("speed",), "m/s^2",
+          "max |magnet acceleration| over all magnets",
+          point=lambda p: p.magnet.max(), metric="magnet_acceleration"),
+    Field("max_magnet_acceleration_magnet_idx", ("speed",), "",
+          "magnet (0-based, car-major) of max_magnet_acceleration", "int64",
+          point=lambda p: p.magnet.argmax()),
+    Field("a_w", ("speed", "car"), "m/s^2",
+          "ISO 2631-1 Wk-weighted r.m.s. car-body acceleration",
+          point=lambda p: [c["a_w"] for c in p.ride], metric="a_w"),
+    Field("sperling_wz", ("speed", "car"), "1", "Sperling ride index Wz, vertical",
+          point=lambda p: [c["sperling_wz"] for c in p.ride], metric="sperling_wz"),
+    Field("units_simulated", ("speed",), "", "guideway units crossed", "int64",
+          point=lambda p: p.result.units_simulated),
+    Field("steady_state", ("speed",), "", "steady-state tolerance met (1) or not (0)", "bool",
+          point=lambda p: p.result.steady_state),
+    Field("dt", ("speed",), "s", "RK4 step", point=lambda p: p.result.dt),
+    Field("dt_criterion", ("speed",), "", "criterion that chose dt", "str",
+          point=lambda p: p.result.dt_criterion),
+)
+
+
+# ---------------------------------------------------------------------------------- old names
+#: keys of ``maglevsim run --json`` (:meth:`maglevsim.Result.summary`) that other tools read
+#: and that therefore stay, next to the current names: frozen key -> current key
+JSON_ALIASES = {
+    "max_car_accel": "max_car_acceleration",
+    "max_car_accel_g": "max_car_acceleration_g",
+    "car_accel_peak_to_peak": "car_acceleration_peak_to_peak",
+    "max_magnet_accel": "max_magnet_acceleration",
+    "max_magnet_accel_g": "max_magnet_acceleration_g",
+}
+
+#: netCDF variables of layout 1 (maglevsim_format = 1) renamed since: old -> current
+FORMAT1_NAMES = {
+    "peak_deflection": "max_deflection",
+    "peak_deflection_ratio": "max_deflection_ratio",
+    "max_car_accel": "max_car_acceleration",
+    "max_car_accel_car_idx": "max_car_acceleration_car_idx",
+    "car_accel_peak_to_peak": "car_acceleration_peak_to_peak",
+    "max_magnet_accel": "max_magnet_acceleration",
+    "max_magnet_accel_magnet_idx": "max_magnet_acceleration_magnet_idx",
+}
