@@ -4,13 +4,12 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, replace
 
-from .errors import check_bool, check_choice, check_int, check_positive, check_range
+from . import params
 from .guideway import Guideway
+from .params import START_MODES
 from .vehicle import Vehicle
 
 __all__ = ["Case", "SolverSettings", "START_MODES"]
-
-START_MODES = ("equilibrium", "rest")
 
 
 @dataclass(frozen=True)
@@ -55,16 +54,7 @@ class SolverSettings:
     keep_history: bool = False
 
     def __post_init__(self) -> None:
-        if self.dt is not None:
-            check_positive("dt", self.dt)
-        check_choice("start", self.start, START_MODES)
-        check_bool("convective", self.convective)
-        check_bool("accelerate", self.accelerate)
-        check_bool("keep_history", self.keep_history)
-        check_range("steady_tol", self.steady_tol, 0.0, 1.0, lo_open=True)
-        check_int("max_units", self.max_units, 2, 100000)
-        check_range("iter_tol", self.iter_tol, 0.0, 1.0, lo_open=True)
-        check_int("max_iter", self.max_iter, 1, 10000)
+        params.check_fields(self, params.SOLVER)  # the table maglevsim.params.SOLVER
 
 
 @dataclass(frozen=True)

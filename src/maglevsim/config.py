@@ -25,12 +25,15 @@ instead of the ``[preset_options]`` entries (the preset is then built with them)
 with different values is an error. Without a preset, the fields that have no default in the
 model classes (the masses, the suspension constants, the span, EI and m) are required.
 
-Validation happens here, at the boundary: every value is typed and range-checked (numbers
-finite; masses, stiffnesses, lengths and EI > 0; dampings >= 0; damping ratio in [0, 1);
-counts integers >= 1), unknown keys are errors with a suggestion, and every problem is raised
-as one :class:`maglevsim.errors.ParameterError` whose one-line message names the parameter by
-its dotted path (``vehicle.car_body_mass``), the value and what is allowed. Physics modules
-never import this module.
+Validation is generated from one table, :mod:`maglevsim.params`: the pydantic models of the
+tables below (:class:`VehicleTable`, ...) are built from it and check keys (an unknown key is an
+error with a suggestion) and types (strict: ``1.5`` is not a count, ``"45700"`` not a number);
+the values then go to the same constructors as in the Python API, which check the ranges
+(numbers finite; masses, stiffnesses, lengths and EI > 0; dampings >= 0; damping ratio in
+[0, 1); counts integers >= 1). Every problem is raised as one
+:class:`maglevsim.errors.ParameterError` whose one-line message names the parameter by its
+dotted path (``vehicle.car_body_mass``), the value and what is allowed, in the words of the
+API's message. Physics modules never import this module.
 
 Examples
 --------
@@ -57,15 +60,16 @@ import re
 import tomllib
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Any, Literal, get_args, get_origin
+from typing import Any, Literal, get_args, get_origin
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, field_validator
 
-from . import presets
-from .case import START_MODES, Case, SolverSettings
-from .errors import ParameterError, check_choice, check_int
-from .guideway import DAMPING_MODELS, SPAN_TYPES, Guideway
+from . import params, presets
+from .case import Case, SolverSettings
+from .errors import MISSING, ParameterError, _Shown, choice_words
+from .guideway import Guideway
+from .params import PER_MAGNET_FIELDS, Param
 from .vehicle import Vehicle
 
 __all__ = [
@@ -81,55 +85,11 @@ __all__ = [
     "case_to_toml",
     "apply_overrides",
     "MISSING",
+    "PER_MAGNET_FIELDS",
 ]
 
-#: the fields of Vehicle whose values are per magnet and scale with 1 / n_magnets
-PER_MAGNET_FIELDS = ("magnet_mass", "primary_stiffness", "primary_damping",
-                     "secondary_stiffness", "secondary_damping")
 
-_MAX_COUNT = 1000
-
-
-class _Shown:
-    """A stand-in value whose text is shown verbatim in an error message."""
-
-    def __init__(self, text: str):
-        self.text = text
-
-    def __str__(self) -> str:
-        return self.text
-
-    __repr__ = __str__
-
-
-#: the value shown in an error about an entry that was not given
-MISSING = _Shown("<missing>")
-
-
-# ---------------------------------------------------------------------------------- fields
-def _choices(values) -> str:
-    return "one of " + ", ".join(repr(v) for v in values)
-
-
-def _positive(unit: str) -> Any:
-    return Field(None, gt=0, allow_inf_nan=False, description=f"a finite number > 0 ({unit})")
-
-
-def _nonnegative(unit: str) -> Any:
-    return Field(None, ge=0, allow_inf_nan=False, description=f"a finite number >= 0 ({unit})")
-
-
-def _count(lo: int = 1, hi: int = _MAX_COUNT) -> Any:
-    return Field(None, ge=lo, le=hi, description=f"an integer >= {lo} and <= {hi}")
-
-
-def _flag() -> Any:
-    return Field(None, description="true or false")
-
-
-_Finite = Annotated[float, Field(allow_inf_nan=False)]
-
-
+# ---------------------------------------------------------------------------------- models
 class _Table(BaseModel):
     """Base of the case-file tables: strict types, no unknown keys, ``None`` = not given."""
 
@@ -140,69 +100,49 @@ class _Table(BaseModel):
         return {k: v for k, v in self.model_dump().items() if v is not None}
 
 
-class VehicleTable(_Table):
-    """The ``[vehicle]`` table: fields of :class:`maglevsim.Vehicle` (per-magnet values)."""
-
-    n_cars: int | None = _count()
-    n_magnets: int | None = _count()
-    car_length: float | None = _positive("m")
-    car_body_mass: float | None = _positive("kg")
-    magnet_mass: float | None = _positive("kg, per magnet")
-    primary_stiffness: float | None = _positive("N/m, per magnet")
-    primary_damping: float | None = _nonnegative("N s/m, per magnet")
-    secondary_stiffness: float | None = _positive("N/m, per magnet")
-    secondary_damping: float | None = _nonnegative("N s/m, per magnet")
-    intercar_stiffness: float | None = _nonnegative("N/m")
-    intercar_damping: float | None = _nonnegative("N s/m")
-    magnet_positions: list[_Finite] | None = Field(
-        None,
-        description="a list of finite numbers, one per magnet, each in [0, car_length] (m)")
-    pitch: bool | None = _flag()
-    pitch_inertia: float | None = _positive("kg m^2")
-    car_gap: float | None = _nonnegative("m")
-
-    @field_validator("magnet_positions", mode="before")
-    @classmethod
-    def _tuple_to_list(cls, v: Any) -> Any:
-        return list(v) if isinstance(v, tuple) else v
+def _annotation(p: Param) -> Any:
+    """The strict pydantic type of a parameter's case-file entry (``None``: not given)."""
+    types = {"float": float, "int": int, "bool": bool, "floats": list[float]}
+    base = Literal[p.choices] if p.kind == "choice" else types[p.kind]
+    return base | None
 
 
-class GuidewayTable(_Table):
-    """The ``[guideway]`` table: fields of :class:`maglevsim.Guideway`."""
-
-    span_type: Literal[SPAN_TYPES] | None = Field(None, description=_choices(SPAN_TYPES))
-    span_length: float | None = _positive("m")
-    bending_stiffness: float | None = _positive("N m^2")
-    mass_per_length: float | None = _positive("kg/m")
-    n_modes: int | None = _count(1, 200)
-    damping_ratio: float | None = Field(None, ge=0, lt=1, allow_inf_nan=False,
-                                        description="a finite number >= 0 and < 1")
-    damping_model: Literal[DAMPING_MODELS] | None = Field(None,
-                                                          description=_choices(DAMPING_MODELS))
+def _tuple_to_list(value: Any) -> Any:
+    # Case.to_dict() gives tuples; a strict list refuses them
+    return list(value) if isinstance(value, tuple) else value
 
 
-class SolverTable(_Table):
-    """The ``[solver]`` table: fields of :class:`maglevsim.SolverSettings`."""
+def _table_model(name: str, table: dict[str, Param], doc: str) -> type[_Table]:
+    """The pydantic model of a case-file table, generated from its :mod:`~maglevsim.params`.
 
-    dt: float | None = _positive("s; leave out for the automatic step")
-    convective: bool | None = _flag()
-    start: Literal[START_MODES] | None = Field(None, description=_choices(START_MODES))
-    steady_tol: float | None = Field(None, gt=0, le=1, allow_inf_nan=False,
-                                     description="a finite number > 0 and <= 1")
-    max_units: int | None = _count(2, 100000)
-    accelerate: bool | None = _flag()
-    iter_tol: float | None = Field(None, gt=0, le=1, allow_inf_nan=False,
-                                   description="a finite number > 0 and <= 1")
-    max_iter: int | None = _count(1, 10000)
-    keep_history: bool | None = _flag()
+    The model checks keys and types only; the values' ranges are checked by the constructors
+    (:func:`maglevsim.params.check_fields`), with the same words (``Field.description``).
+    """
+    fields = {p.name: (_annotation(p), Field(None, title=p.doc, description=p.allowed))
+              for p in table.values()}
+    lists = [p.name for p in table.values() if p.kind == "floats"]
+    validators = ({"_tuple_to_list": field_validator(*lists, mode="before")(_tuple_to_list)}
+                  if lists else {})
+    return create_model(name, __base__=_Table, __module__=__name__, __doc__=doc,
+                        __validators__=validators, **fields)
 
 
-class PresetOptions(_Table):
-    """The ``[preset_options]`` table: the shape arguments of the preset function."""
+VehicleTable = _table_model(
+    "VehicleTable", params.VEHICLE,
+    "The ``[vehicle]`` table: fields of :class:`maglevsim.Vehicle` (per-magnet values).")
+GuidewayTable = _table_model(
+    "GuidewayTable", params.GUIDEWAY,
+    "The ``[guideway]`` table: fields of :class:`maglevsim.Guideway`.")
+SolverTable = _table_model(
+    "SolverTable", params.SOLVER,
+    "The ``[solver]`` table: fields of :class:`maglevsim.SolverSettings`.")
+PresetOptions = _table_model(
+    "PresetOptions", params.PRESET_OPTIONS,
+    "The ``[preset_options]`` table: the shape arguments of the preset function.")
 
-    n_cars: int | None = _count()
-    n_magnets: int | None = _count()
-    guideway: Literal[SPAN_TYPES] | None = Field(None, description=_choices(SPAN_TYPES))
+#: case-file table -> (its model, its parameters)
+_TABLES = {"vehicle": (VehicleTable, params.VEHICLE), "guideway": (GuidewayTable, params.GUIDEWAY),
+           "solver": (SolverTable, params.SOLVER)}
 
 
 class CaseFile(_Table):
@@ -210,7 +150,7 @@ class CaseFile(_Table):
 
     name: str | None = Field(None, description="a string")
     preset: Literal[tuple(presets.PRESETS)] | None = Field(
-        None, description=_choices(presets.PRESETS))
+        None, description=choice_words(presets.PRESETS))
     preset_options: PresetOptions | None = Field(None, description="a table")
     vehicle: VehicleTable | None = Field(None, description="a table")
     guideway: GuidewayTable | None = Field(None, description="a table")
@@ -270,7 +210,7 @@ def _literal_values(annotation: Any) -> list[str]:
 
 
 def _from_validation_error(exc: ValidationError) -> ParameterError:
-    """One :class:`ParameterError` for the first problem pydantic found."""
+    """One :class:`ParameterError` for the first problem pydantic found (a key or a type)."""
     err = exc.errors(include_url=False)[0]
     loc = tuple(err["loc"])
     name = _dotted(loc) or "case"
@@ -282,21 +222,16 @@ def _from_validation_error(exc: ValidationError) -> ParameterError:
     if kind == "extra_forbidden":
         known = list(model.model_fields) if model is not None else []
         close = difflib.get_close_matches(str(loc[-1]), known, n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else f" ({_choices(known)})"
-        return ParameterError(name, _shown(value), "a known key" + hint)
+        hint = f" (did you mean {close[0]!r}?)" if close else f" ({choice_words(known)})"
+        return ParameterError(name, _shown(value), "a known key" + hint, param=key)
     if kind in ("model_type", "model_attributes_type", "dict_type") or not loc:
-        return ParameterError(name, _shown(value), "a table")
+        return ParameterError(name, _shown(value), "a table", param=key)
     allowed = field.description if (field is not None and field.description) else err["msg"]
     if kind == "literal_error" and isinstance(value, str) and field is not None:
         close = difflib.get_close_matches(value, _literal_values(field.annotation), n=1)
         if close:
             allowed += f" (did you mean {close[0]!r}?)"
-    return ParameterError(name, _shown(value), allowed)
-
-
-def _prefixed(exc: ParameterError, prefix: str) -> ParameterError:
-    """The same error with its parameter name put under ``prefix`` (``vehicle.`` ...)."""
-    return ParameterError(prefix + exc.name, exc.value, exc.allowed)
+    return ParameterError(name, _shown(value), allowed, param=key)
 
 
 def _validate(d: Any) -> CaseFile:
@@ -315,14 +250,18 @@ def _required(cls) -> list[str]:
             and f.default_factory is dataclasses.MISSING]
 
 
-def _make(cls, prefix: str, base, values: dict[str, Any]):
-    """``cls(**values)`` or ``replace(base, **values)``, errors renamed under ``prefix``."""
+def _make(cls, table: str, base, values: dict[str, Any], written: Any):
+    """``cls(**values)`` or ``replace(base, **values)``; errors located in ``table``.
+
+    ``written`` is the table as the file wrote it: an error shows the value written there
+    (``0``), not the one the type check made of it (``0.0``).
+    """
     if "magnet_positions" in values:
         values["magnet_positions"] = tuple(values["magnet_positions"])
     try:
         return dataclasses.replace(base, **values) if base is not None else cls(**values)
     except ParameterError as exc:
-        raise _prefixed(exc, prefix) from None
+        raise exc.within(table, written if isinstance(written, dict) else None) from None
 
 
 def _agree(name: str, option: Any, table_name: str, table: dict[str, Any], key: str) -> Any:
@@ -331,14 +270,20 @@ def _agree(name: str, option: Any, table_name: str, table: dict[str, Any], key: 
     if option is not None and other is not None and option != other:
         raise ParameterError(f"{table_name}.{key}", other,
                              f"the same value as preset_options.{name}={option!r} (or only one "
-                             "of the two)")
+                             "of the two)", param=key)
     return option if option is not None else other
 
 
-def _build(model: CaseFile) -> Case:
-    veh = model.vehicle.given() if model.vehicle is not None else {}
-    gw = model.guideway.given() if model.guideway is not None else {}
-    sol = model.solver.given() if model.solver is not None else {}
+def _any_preset() -> str:
+    return " or ".join(repr(p) for p in presets.PRESETS)
+
+
+def _build(model: CaseFile, d: dict[str, Any]) -> Case:
+    given = {t: (getattr(model, t).given() if getattr(model, t) is not None else {})
+             for t in _TABLES}
+    veh, gw, sol = given["vehicle"], given["guideway"], given["solver"]
+    bases: dict[str, Any] = {t: None for t in _TABLES}
+    name = model.name or ""
     if model.preset is not None:
         opts = model.preset_options or PresetOptions()
         n_cars = _agree("n_cars", opts.n_cars, "vehicle", veh, "n_cars")
@@ -348,30 +293,27 @@ def _build(model: CaseFile) -> Case:
             base = presets.get(model.preset, n_cars=n_cars or 1, n_magnets=n_magnets or 1,
                                guideway=span_type or "single")
         except ParameterError as exc:  # pragma: no cover - the options are validated above
-            raise _prefixed(exc, "preset_options.") from None
-        vehicle = _make(Vehicle, "vehicle.", base.vehicle, veh)
-        guideway = _make(Guideway, "guideway.", base.guideway, gw)
-        solver = _make(SolverSettings, "solver.", base.solver, sol)
+            raise exc.within("preset_options") from None
+        bases = {"vehicle": base.vehicle, "guideway": base.guideway, "solver": base.solver}
         name = model.name if model.name is not None else base.name
-        return Case(vehicle=vehicle, guideway=guideway, solver=solver, name=name)
-    if model.preset_options is not None:
+    elif model.preset_options is not None:
         raise ParameterError("preset_options", _Shown("{...}"),
                              "a [preset_options] table only together with preset = "
-                             + " or ".join(repr(p) for p in presets.PRESETS))
-    for table, cls, values in (("vehicle", Vehicle, veh), ("guideway", Guideway, gw)):
-        if getattr(model, table) is None:
-            raise ParameterError(table, MISSING,
-                                 f"a [{table}] table (or preset = "
-                                 + " or ".join(repr(p) for p in presets.PRESETS) + ")")
-        for key in _required(cls):
-            if key not in values:
-                field = (VehicleTable if cls is Vehicle else GuidewayTable).model_fields[key]
-                raise ParameterError(f"{table}.{key}", MISSING,
-                                     f"{field.description}, required unless a preset is given")
-    vehicle = _make(Vehicle, "vehicle.", None, veh)
-    guideway = _make(Guideway, "guideway.", None, gw)
-    solver = _make(SolverSettings, "solver.", None, sol)
-    return Case(vehicle=vehicle, guideway=guideway, solver=solver, name=model.name or "")
+                             + _any_preset())
+    else:
+        for table, cls in (("vehicle", Vehicle), ("guideway", Guideway)):
+            if getattr(model, table) is None:
+                raise ParameterError(table, MISSING,
+                                     f"a [{table}] table (or preset = {_any_preset()})")
+            for key in _required(cls):
+                if key not in given[table]:
+                    raise ParameterError(f"{table}.{key}", MISSING,
+                                         f"{_TABLES[table][1][key].allowed}, required unless "
+                                         "a preset is given", param=key)
+    vehicle = _make(Vehicle, "vehicle", bases["vehicle"], veh, d.get("vehicle"))
+    guideway = _make(Guideway, "guideway", bases["guideway"], gw, d.get("guideway"))
+    solver = _make(SolverSettings, "solver", bases["solver"], sol, d.get("solver"))
+    return Case(vehicle=vehicle, guideway=guideway, solver=solver, name=name)
 
 
 def case_from_dict(d: dict) -> Case:
@@ -399,7 +341,7 @@ def case_from_dict(d: dict) -> Case:
     >>> case.name, case.vehicle.n_cars, case.vehicle.primary_stiffness
     ('cai-chen-corrected', 2, 1450000.0)
     """
-    return _build(_validate(d))
+    return _build(_validate(d), d)
 
 
 def load_case(path: str | os.PathLike) -> Case:
@@ -436,9 +378,7 @@ def load_case(path: str | os.PathLike) -> Case:
     try:
         return case_from_dict(doc)
     except ParameterError as exc:
-        new = ParameterError(exc.name, exc.value, exc.allowed)
-        new.args = (f"{p}: {new}",)
-        raise new from None
+        raise exc.in_file(p) from None
 
 
 def default_case_path() -> Path:
@@ -492,13 +432,13 @@ def _toml_value(v: Any) -> str:
     raise TypeError(f"cannot write {type(v).__name__} to TOML")  # pragma: no cover
 
 
-def _table_lines(title: str, obj: Any, model: type[_Table]) -> list[str]:
+def _table_lines(title: str, obj: Any, table: dict[str, Param]) -> list[str]:
     lines = [f"[{title}]"]
-    for key, field in model.model_fields.items():
+    for key, p in table.items():
         v = getattr(obj, key)
         if v is None:
             continue
-        lines.append(f"{key} = {_toml_value(v)}  # {field.description}")
+        lines.append(f"{key} = {_toml_value(v)}  # {p.allowed}")
     return lines
 
 
@@ -518,9 +458,9 @@ def case_to_toml(case: Case) -> str:
              ""]
     if case.name:
         lines += [f"name = {_toml_str(case.name)}", ""]
-    lines += _table_lines("vehicle", case.vehicle, VehicleTable) + [""]
-    lines += _table_lines("guideway", case.guideway, GuidewayTable) + [""]
-    lines += _table_lines("solver", case.solver, SolverTable)
+    lines += _table_lines("vehicle", case.vehicle, params.VEHICLE) + [""]
+    lines += _table_lines("guideway", case.guideway, params.GUIDEWAY) + [""]
+    lines += _table_lines("solver", case.solver, params.SOLVER)
     return "\n".join(lines) + "\n"
 
 
@@ -585,12 +525,10 @@ def apply_overrides(case: Case, *, n_cars: int | None = None, n_magnets: int | N
     (True, 40000.0)
     """
     v = case.vehicle
-    if n_cars is not None:
-        n_cars = check_int("n_cars", n_cars, 1, _MAX_COUNT)
-    if n_magnets is not None:
-        n_magnets = check_int("n_magnets", n_magnets, 1, _MAX_COUNT)
-    if guideway is not None:
-        guideway = check_choice("guideway", guideway, SPAN_TYPES)
+    shape = params.PRESET_OPTIONS
+    n_cars = shape["n_cars"].check(n_cars) if n_cars is not None else None
+    n_magnets = shape["n_magnets"].check(n_magnets) if n_magnets is not None else None
+    guideway = shape["guideway"].check(guideway) if guideway is not None else None
     shape_changed = ((n_cars is not None and n_cars != v.n_cars)
                      or (n_magnets is not None and n_magnets != v.n_magnets)
                      or (guideway is not None and guideway != case.guideway.span_type))

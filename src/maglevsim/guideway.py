@@ -27,12 +27,11 @@ from functools import cached_property
 import numpy as np
 from scipy.optimize import brentq
 
-from .errors import check_choice, check_int, check_positive, check_range
+from . import params
+from .errors import check_int
+from .params import DAMPING_MODELS, SPAN_TYPES
 
 __all__ = ["Guideway", "ModalBasis", "tan_tanh_roots", "SPAN_TYPES", "DAMPING_MODELS"]
-
-SPAN_TYPES = ("single", "two-span")
-DAMPING_MODELS = ("modal", "viscous")
 
 # mode kinds understood by the compiled kernels (solver/kernels.py)
 KIND_SINE = 0  # A sin(lam x / L) over the whole unit
@@ -124,13 +123,7 @@ class Guideway:
     damping_model: str = "modal"
 
     def __post_init__(self) -> None:
-        check_choice("span_type", self.span_type, SPAN_TYPES)
-        check_positive("span_length", self.span_length)
-        check_positive("bending_stiffness", self.bending_stiffness)
-        check_positive("mass_per_length", self.mass_per_length)
-        check_int("n_modes", self.n_modes, 1, 200)
-        check_range("damping_ratio", self.damping_ratio, 0.0, 1.0, hi_open=True)
-        check_choice("damping_model", self.damping_model, DAMPING_MODELS)
+        params.check_fields(self, params.GUIDEWAY)  # the table maglevsim.params.GUIDEWAY
 
     # ------------------------------------------------------------------ scalars
     @property

@@ -13,8 +13,9 @@ is held constant"). The intercar k_v, c_v act between cars and are not scaled.
 
 from __future__ import annotations
 
+from . import params
 from .case import Case, SolverSettings
-from .errors import check_choice, check_int
+from .errors import check_choice
 from .guideway import Guideway
 from .vehicle import Vehicle
 
@@ -72,9 +73,9 @@ def cai_chen(n_cars: int = 1, n_magnets: int = 1, guideway: str = "single", *,
     >>> case.vehicle.n_dof, round(case.vehicle.total_mass)
     (18, 93432)
     """
-    n_cars = check_int("n_cars", n_cars, 1, 1000)
-    n_magnets = check_int("n_magnets", n_magnets, 1, 1000)
-    check_choice("guideway", guideway, ("single", "two-span"))
+    n_cars = params.PRESET_OPTIONS["n_cars"].check(n_cars)
+    n_magnets = params.PRESET_OPTIONS["n_magnets"].check(n_magnets)
+    params.PRESET_OPTIONS["guideway"].check(guideway)
     t = dict(TABLE1)
     if corrected:
         t.update(CORRECTIONS)

@@ -26,7 +26,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import ParameterError, check_bool, check_int, check_nonnegative, check_positive
+from . import params
+from .errors import ParameterError
 
 __all__ = ["Vehicle", "GRAVITY"]
 
@@ -85,31 +86,18 @@ class Vehicle:
     _positions: tuple[float, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        check_int("n_cars", self.n_cars, 1, 1000)
-        check_int("n_magnets", self.n_magnets, 1, 1000)
-        for name in ("car_length", "car_body_mass", "magnet_mass", "primary_stiffness"):
-            check_positive(name, getattr(self, name))
-        for name in ("primary_damping", "secondary_damping", "intercar_stiffness",
-                     "intercar_damping", "car_gap"):
-            check_nonnegative(name, getattr(self, name))
-        check_positive("secondary_stiffness", self.secondary_stiffness)
-        check_bool("pitch", self.pitch)
-        if self.pitch_inertia is not None:
-            check_positive("pitch_inertia", self.pitch_inertia)
+        # types and ranges: the table maglevsim.params.VEHICLE; here only what relates fields
+        params.check_fields(self, params.VEHICLE)
         if self.magnet_positions is None:
             n, l = self.n_magnets, self.car_length
             pos = tuple((j + 0.5) * l / n for j in range(n))
         else:
-            try:
-                pos = tuple(float(p) for p in self.magnet_positions)
-            except (TypeError, ValueError):
-                raise ParameterError("magnet_positions", self.magnet_positions,
-                                     "a list of numbers, m") from None
+            pos = self.magnet_positions  # a tuple of floats (check_fields)
             if len(pos) != self.n_magnets:
                 raise ParameterError("magnet_positions", list(pos),
                                      f"one position per magnet (n_magnets={self.n_magnets})")
             for p in pos:
-                if not np.isfinite(p) or p < 0.0 or p > self.car_length:
+                if p < 0.0 or p > self.car_length:
                     raise ParameterError("magnet_positions", list(pos),
                                          f"positions in [0, car_length={self.car_length:g}] m")
         object.__setattr__(self, "_positions", pos)
