@@ -12,8 +12,8 @@ import pytest
 from click.testing import CliRunner
 
 import maglevsim as ms
-from maglevsim import cli as cli_module
 from maglevsim.cli import cli
+from maglevsim.cli import run as cli_run
 from maglevsim.config import apply_overrides, load_case
 
 FAST = ["--cars", "1", "--magnets", "1", "--coupling", "uncoupled", "--modes", "3"]
@@ -60,14 +60,14 @@ def test_run_table_output():
 
 def test_demo_runs_the_default_case_at_100_m_s(monkeypatch):
     seen = {}
-    real = cli_module.simulate
+    real = cli_run.simulate
 
     def fake(case, **kwargs):
         seen["case"], seen["kwargs"] = case, kwargs
         small = apply_overrides(case, n_cars=1, n_magnets=1, n_modes=3)
         return real(small, **{**kwargs, "coupling": "uncoupled"})
 
-    monkeypatch.setattr(cli_module, "simulate", fake)
+    monkeypatch.setattr(cli_run, "simulate", fake)
     res = invoke(["run", "--json"])
     assert res.exit_code == 0, res.stderr
     assert seen["case"] == ms.presets.cai_chen(n_cars=2, n_magnets=8)
@@ -138,10 +138,10 @@ def test_help_documents_the_demo():
 
 
 def test_progress_callback():
-    with cli_module._progress(True, 10) as callback:
+    with cli_run._progress(True, 10) as callback:
         callback(1, 10, 0.5)
         callback(2, 10, 1e-6)
-    with cli_module._progress(False, 10) as callback:
+    with cli_run._progress(False, 10) as callback:
         assert callback is None
 
 
@@ -242,7 +242,7 @@ def test_divergence_is_one_line_and_exit_1(monkeypatch):
     def diverge(case, **kwargs):
         raise ms.SimulationDiverged("non-finite state at t = 1.2 s")
 
-    monkeypatch.setattr(cli_module, "simulate", diverge)
+    monkeypatch.setattr(cli_run, "simulate", diverge)
     res = invoke(["run", "--preset", "cai-chen", "--speed", "100"])
     assert res.exit_code == 1
     assert res.stderr == "error: simulation diverged: non-finite state at t = 1.2 s\n"

@@ -14,8 +14,10 @@ import pytest
 from click.testing import CliRunner
 
 import maglevsim as ms
-from maglevsim import cli_sweep, io, plotting
+from maglevsim import io, plotting
 from maglevsim.cli import cli
+from maglevsim.cli import example as cli_example
+from maglevsim.cli import sweep as cli_sweep
 from maglevsim.config import case_from_dict, load_case, load_default_case
 from maglevsim.sweep import SweepResult, sweep
 
@@ -115,20 +117,20 @@ def test_plot_a_result_file(tmp_path, kind):
     assert _png(fig)
 
 
-@pytest.mark.parametrize("name", sorted(cli_sweep.EXAMPLES))
+@pytest.mark.parametrize("name", sorted(cli_example.EXAMPLES))
 def test_example_prints_a_case_that_loads(name):
     res = invoke(["example", name])
     assert res.exit_code == 0, res.stderr
     text = res.stdout
     assert text.startswith("# maglevsim example case")
-    factory, _ = cli_sweep.EXAMPLES[name]
+    factory, _ = cli_example.EXAMPLES[name]
     assert case_from_dict(tomllib.loads(text)) == factory()
 
 
 def test_example_cases():
-    assert cli_sweep.EXAMPLES["default"][0]() == load_default_case()
-    assert cli_sweep.EXAMPLES["two-span"][0]().guideway.span_type == "two-span"
-    assert cli_sweep.EXAMPLES["corrected"][0]().vehicle.primary_stiffness == 1.45e6 / 8
+    assert cli_example.EXAMPLES["default"][0]() == load_default_case()
+    assert cli_example.EXAMPLES["two-span"][0]().guideway.span_type == "two-span"
+    assert cli_example.EXAMPLES["corrected"][0]().vehicle.primary_stiffness == 1.45e6 / 8
 
 
 def test_help():

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import tempfile
 from pathlib import Path
 
 import click
 
-from .errors import ParameterError
-from .reproduce import FIGURES
+from ..errors import ParameterError, check_choice
+from ..reproduce import FIGURES
+from .common import prepare_out
 
 __all__ = ["reproduce_command"]
 
@@ -17,8 +17,6 @@ def _figures(value: str | None) -> tuple[str, ...]:
     if not value:
         return FIGURES
     names = tuple(v.strip() for v in value.split(",") if v.strip())
-    from .errors import check_choice
-
     for n in names:
         check_choice("--figures", n, FIGURES)
     return names
@@ -46,19 +44,15 @@ def reproduce_command(out: Path, figures: str | None, presets_: tuple[str, ...],
     """
     import numpy as np
 
-    from .report import reproduce
-    from .reproduce import StudySettings
+    from ..report import reproduce
+    from ..reproduce import StudySettings
 
     names = _figures(figures)
     if points < 2:
         raise ParameterError("--points", points, "an integer >= 2")
     if workers < 1:
         raise ParameterError("--workers", workers, "an integer >= 1")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        tempfile.TemporaryFile(dir=out).close()
-    except OSError as exc:
-        raise ParameterError("--out", str(out), f"a writable directory ({exc.strerror})") from None
+    prepare_out(out)
     settings = StudySettings(speed_ratios=tuple(np.round(np.linspace(0.05, 1.0, points), 6)),
                              workers=workers, figures=names)
     from rich.console import Console

@@ -1,0 +1,236 @@
+"""What the commands share: the error path, the case loader, common options, file checks.
+
+Every user mistake (a value out of range, an unknown key in a case file, an unknown option or
+choice, an unreadable case file, an unwritable output) ends in one line ``error: <message>`` on
+stderr and exit code 2, without a traceback; a simulation that diverges exits with code 1
+(:class:`Group`). A :class:`~maglevsim.errors.ParameterError` raised by the library names the
+library's parameter (``n_modes``); the commands rename it after the option that set it in one
+call, ``exc.renamed(option_names(given))`` (``--modes``).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import IO, Any
+
+import click
+
+from .. import params, presets
+from ..config import apply_overrides, default_case_path, load_case
+from ..errors import MaglevsimError, ParameterError, SimulationDiverged
+from ..files import atomic_write
+from ..solver import SCHEMES
+
+__all__ = ["Group", "error", "warn", "OPTION_NAMES", "option_names", "load_cli_case",
+           "check_case_source", "case_options", "coupling_option", "write_file", "out_error",
+           "prepare_out", "writable_file", "save_figure", "fmt"]
+
+#: library parameter names -> the options that set them
+OPTION_NAMES = {
+    "n_cars": "--cars",
+    "n_magnets": "--magnets",
+    "guideway": "--guideway",
+    "n_modes": "--modes",
+    "damping_ratio": "--damping-ratio",
+    "dt": "--dt",
+    "speed": "--speed",
+    "speed_ratio": "--speed-ratio",
+    "coupling": "--coupling",
+}
+
+
+# ---------------------------------------------------------------------------------- errors
+def error(message: str, code: int) -> None:
+    """Print ``error: message`` as one line on stderr and exit with ``code``."""
+    click.echo("error: " + " ".join(str(message).split()), err=True)
+    sys.exit(code)
+
+
+def warn(message: str) -> None:
+    """Print ``warning: message`` as one line on stderr."""
+    click.echo("warning: " + " ".join(str(message).split()), err=True)
+
+
+class Group(click.Group):
+    """A group whose every failure is one ``error:`` line: click's usage errors (exit 2, with
+    a pointer to ``--help``), :class:`ParameterError` (exit 2) and other maglevsim errors such
+    as :class:`SimulationDiverged` (exit 1)."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True,
+             **extra):
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, False, **extra)
+        try:
+            rv = super().main(args, prog_name, complete_var, False, **extra)
+        except click.exceptions.NoArgsIsHelpError as exc:
+            exc.show()
+            sys.exit(exc.exit_code)
+        except click.ClickException as exc:
+            hint = ""
+            ctx = getattr(exc, "ctx", None)
+            if isinstance(exc, click.UsageError) and ctx is not None:
+                hint = f" (see '{ctx.command_path} --help')"
+            error(exc.format_message() + hint, exc.exit_code)
+        except click.Abort:
+            error("aborted", 1)
+        except ParameterError as exc:
+            error(str(exc), 2)
+        except SimulationDiverged as exc:
+            error(f"simulation diverged: {exc}", 1)
+        except MaglevsimError as exc:  # pragma: no cover - no other kinds are raised yet
+            error(str(exc), 1)
+        except BrokenPipeError:  # pragma: no cover - e.g. `maglevsim run --json | head -c1`
+            sys.stderr = open(os.devnull, "w")
+            sys.exit(1)
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+
+def option_names(given: Mapping[str, Any],
+                 options: Mapping[str, str] = OPTION_NAMES) -> dict[str, str]:
+    """The renaming for :meth:`ParameterError.renamed`: each parameter given -> its option.
+
+    ``given`` holds the parameters set on the command line; ``dt`` not given there came from
+    the case, so it is named ``solver.dt``.
+
+    >>> option_names({"n_modes": 0})
+    {'dt': 'solver.dt', 'n_modes': '--modes'}
+    """
+    names = {"dt": "solver.dt"}
+    names.update({key: options[key] for key in given if key in options})
+    return names
+
+
+# ---------------------------------------------------------------------------------- cases
+def check_case_source(case_file: Path | None, preset: str | None) -> None:
+    """Refuse a case file together with ``--preset``."""
+    if case_file is not None and preset is not None:
+        raise ParameterError("--preset", preset,
+                             f"either a case file or --preset, not both (case file "
+                             f"{str(case_file)!r} given)")
+
+
+def load_cli_case(case_file: Path | None, preset: str | None, given: dict[str, Any],
+                  **overrides: Any) -> tuple[Any, str]:
+    """The case of a command: CASE.toml, ``--preset`` or the shipped default, with overrides.
+
+    Parameters
+    ----------
+    case_file : Path, optional
+        The case file argument.
+    preset : str, optional
+        ``--preset``.
+    given : dict
+        The library parameters set on the command line (their errors name the option).
+    **overrides
+        Passed to :func:`maglevsim.config.apply_overrides`.
+
+    Returns
+    -------
+    case : Case
+    label : str
+        How the case is named in the output.
+    """
+    try:
+        if preset is not None:
+            case = presets.get(preset)
+            label = preset
+        else:
+            path = case_file if case_file is not None else default_case_path()
+            case = load_case(path)
+            label = str(case_file) if case_file is not None else "default case"
+        case = apply_overrides(case, **overrides)
+    except ParameterError as exc:
+        raise exc.renamed(option_names(given)) from None
+    if case.name and case.name != label:
+        label = f"{label} ({case.name})"
+    return case, label
+
+
+_CASE_DECORATORS = (
+    click.argument("case_file", metavar="[CASE.toml]", required=False,
+                   type=click.Path(dir_okay=False, path_type=Path)),
+    click.option("--preset", type=click.Choice(list(presets.PRESETS)),
+                 help="Start from a published case instead of a case file (default 1 car x 1 "
+                      "magnet, single span)."),
+    click.option("--cars", "n_cars", type=int, metavar="M", help="Number of cars."),
+    click.option("--magnets", "n_magnets", type=int, metavar="N",
+                 help="Magnets per car; per-magnet masses and suspension constants are "
+                      "rescaled so that each car's totals stay the same."),
+    click.option("--guideway", type=click.Choice(list(params.SPAN_TYPES)),
+                 help="Guideway unit."),
+    click.option("--modes", "n_modes", type=int, metavar="n", help="Guideway modes per unit."),
+    click.option("--damping-ratio", type=float, metavar="z",
+                 help="Guideway modal damping ratio, in [0, 1)."),
+)
+
+#: ``--coupling`` with its choices and default
+coupling_option = click.option("--coupling", type=click.Choice(list(SCHEMES)),
+                               default="coupled", show_default=True,
+                               help="Vehicle-guideway coupling scheme.")
+
+
+def case_options(f: Callable) -> Callable:
+    """Add ``[CASE.toml] --preset --cars --magnets --guideway --modes --damping-ratio``."""
+    for deco in reversed(_CASE_DECORATORS):
+        f = deco(f)
+    return f
+
+
+# ---------------------------------------------------------------------------------- files
+def write_file(path: Path, write: Callable[[IO[bytes]], None]) -> None:
+    """Write ``path`` through a temporary file in the same directory (:func:`atomic_write`)."""
+    atomic_write(path, write)
+
+
+def out_error(option: str, out: Path, exc: OSError) -> ParameterError:
+    """``--out`` is not a writable directory (``exc`` says why)."""
+    return ParameterError(option, str(out),
+                          f"a writable directory ({exc.strerror or exc}"
+                          + (f": {exc.filename}" if exc.filename else "") + ")")
+
+
+def prepare_out(out: Path, option: str = "--out") -> None:
+    """Make the output directory ``out`` and check that files can be created in it."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = tempfile.TemporaryFile(dir=out)
+        probe.close()
+    except OSError as exc:
+        raise out_error(option, out, exc) from None
+
+
+def writable_file(option: str, path: Path) -> None:
+    """Refuse ``path`` unless a file can be created there (its directory is made if missing)."""
+    if path.is_dir():
+        raise ParameterError(option, str(path), "a file path, not a directory")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        probe = tempfile.TemporaryFile(dir=path.parent)
+        probe.close()
+    except OSError as exc:
+        raise ParameterError(option, str(path), "a file in a writable directory "
+                             f"({exc.strerror or exc}"
+                             + (f": {exc.filename}" if exc.filename else "") + ")") from None
+
+
+def save_figure(ax, out: Path, option: str) -> None:
+    """Write the figure of ``ax`` as a PNG to ``out`` and close it."""
+    fig = ax.figure
+    try:
+        write_file(out, lambda f: fig.savefig(f, format="png", dpi=120))
+    except OSError as exc:
+        raise ParameterError(option, str(out),
+                             f"a writable file ({exc.strerror or exc})") from None
+    finally:
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+
+
+def fmt(x: float) -> str:
+    """A number in four significant digits, for tables."""
+    return f"{x:.4g}"

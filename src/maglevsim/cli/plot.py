@@ -1,0 +1,51 @@
+"""``maglevsim plot``: a figure from a file of ``maglevsim sweep`` (or of a single run)."""
+
+from __future__ import annotations
+
+import difflib
+from pathlib import Path
+
+import click
+
+from ..errors import ParameterError
+from .common import save_figure, writable_file
+
+__all__ = ["plot_command"]
+
+
+@click.command("plot")
+@click.argument("file", metavar="FILE.nc", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--kind", metavar="KIND",
+              help="For a sweep file: deflection_ratio (default), car_accel, magnet_accel. For "
+                   "a single run's file: midspan_deflection (default), car_acceleration, "
+                   "magnet_acceleration.")
+@click.option("--out", type=click.Path(path_type=Path), metavar="FIG.png", required=True,
+              help="PNG file to write.")
+def plot_command(file: Path, kind: str | None, out: Path) -> None:
+    """Draw a figure from a file written by 'maglevsim sweep' (or maglevsim.io.save)."""
+    from ..io import load
+    from ..results import Result
+
+    obj = load(file)
+    try:
+        from .. import plotting
+    except Exception as exc:
+        raise ParameterError("--kind", kind, "a plot, but maglevsim.plotting could not be "
+                             f"imported ({type(exc).__name__}: {exc})") from None
+    if isinstance(obj, Result):
+        kinds, what, default = plotting.KINDS, "a single run's file", "midspan_deflection"
+    else:
+        kinds, what, default = plotting.SWEEP_KINDS, "a sweep file", "deflection_ratio"
+    kind = default if kind is None else kind
+    if kind not in kinds:
+        close = difflib.get_close_matches(kind, list(kinds), n=1)
+        raise ParameterError("--kind", kind, "one of " + ", ".join(repr(k) for k in kinds)
+                             + f" for {what}" + (f" (did you mean {close[0]!r}?)" if close
+                                                 else ""))
+    writable_file("--out", out)
+    if isinstance(obj, Result):
+        ax = plotting.plot_result(obj, kind)
+    else:
+        ax = plotting.plot_sweep(obj, kind)
+    save_figure(ax, out, "--out")
+    click.echo(f"{kind} plot written to {out}")

@@ -1,0 +1,214 @@
+"""``maglevsim run`` (one case at one speed) and ``maglevsim presets``.
+
+``maglevsim run`` simulates one case at one speed to the steady state and prints a summary
+table (or, with ``--json``, one JSON object); ``maglevsim presets`` lists the published cases.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import click
+
+from .. import presets
+from ..config import case_to_toml, default_case_path
+from ..errors import MISSING, ParameterError
+from ..simulate import simulate
+from .common import (
+    case_options,
+    check_case_source,
+    coupling_option,
+    fmt,
+    load_cli_case,
+    option_names,
+    out_error,
+    prepare_out,
+    warn,
+    write_file,
+)
+
+__all__ = ["run_command", "presets_command", "DEMO_SPEED", "PLOTS"]
+
+#: speed of the demo, ``maglevsim run`` without a case and without a speed, m/s
+DEMO_SPEED = 100.0
+
+#: plots written by ``--out``: (kind for :meth:`maglevsim.Result.plot`, file name)
+PLOTS = (("midspan_deflection", "midspan_deflection.png"),
+         ("car_acceleration", "car_acceleration.png"))
+
+
+# ---------------------------------------------------------------------------------- files
+def _write_outputs(result, out: Path, *, plots: bool) -> list[Path]:
+    """Write ``summary.json``, ``case.toml`` and (if ``plots``) the PNGs into ``out``."""
+    written = []
+    text = json.dumps(result.summary(), indent=2) + "\n"
+    files = (("summary.json", text), ("case.toml", case_to_toml(result.case)))
+    try:
+        for fname, content in files:
+            write_file(out / fname, lambda f, c=content: f.write(c.encode("utf-8")))
+            written.append(out / fname)
+    except OSError as exc:
+        raise out_error("--out", out, exc) from None
+    if not plots:
+        return written
+    try:
+        from .. import plotting  # noqa: F401  (lazy: the CLI works without it)
+    except Exception as exc:  # any failure to import plotting only costs the plots
+        warn(f"plots not written: maglevsim.plotting could not be imported "
+             f"({type(exc).__name__}: {exc})")
+        return written
+    for kind, fname in PLOTS:
+        try:
+            fig = result.plot(kind).figure
+        except Exception as exc:
+            warn(f"{fname} not written: plotting {kind!r} failed ({type(exc).__name__}: {exc})")
+            continue
+        try:
+            write_file(out / fname, lambda f, fig=fig: fig.savefig(f, format="png", dpi=120))
+        except OSError as exc:
+            raise out_error("--out", out, exc) from None
+        written.append(out / fname)
+    return written
+
+
+# ---------------------------------------------------------------------------------- output
+@contextmanager
+def _progress(enabled: bool, max_units: int) -> Iterator[Callable[[int, int, float], None]
+                                                        | None]:
+    """A rich progress bar on stderr; yields the ``progress`` callback (or ``None``)."""
+    if not enabled:
+        yield None
+        return
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    columns = (TextColumn("simulating"), BarColumn(),
+               TextColumn("unit {task.completed:.0f}/{task.total:.0f}"),
+               TextColumn("change {task.fields[change]}"), TimeElapsedColumn())
+    with Progress(*columns, console=Console(stderr=True), transient=True) as bar:
+        task = bar.add_task("simulating", total=max_units, change="-")
+
+        def callback(units_done: int, units_max: int, change: float) -> None:
+            bar.update(task, completed=units_done, total=units_max, change=f"{change:.2e}")
+
+        yield callback
+
+
+def _print_summary(result, case_label: str) -> None:
+    """The summary as a rich table on stdout."""
+    from rich.console import Console
+    from rich.table import Table
+
+    s = result.summary()
+    v = result.case.vehicle
+    title = (f"{case_label}: {v.n_cars} x {v.n_magnets} magnets, {s['guideway']}, "
+             f"{s['n_modes']} modes, {s['coupling']}")
+    table = Table(title=title, title_justify="left")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    table.add_column("unit")
+    table.add_row("speed v", fmt(s["speed"]), "m/s")
+    table.add_row("speed ratio v/v_c", fmt(s["speed_ratio"]), "-")
+    table.add_row("critical speed v_c", fmt(s["critical_speed"]), "m/s")
+    table.add_row("static midspan deflection y_m", fmt(s["static_deflection"]), "m")
+    for xi, ratio in s["max_deflection_ratio"].items():
+        table.add_row(f"max deflection / y_m at x/L = {xi}", fmt(ratio), "-")
+    table.add_row("max car-body acceleration", fmt(s["max_car_accel"]),
+                  f"m/s^2 ({fmt(s['max_car_accel_g'])} g)")
+    for i, ptp in enumerate(s["car_accel_peak_to_peak"]):
+        table.add_row(f"car {i + 1} acceleration, peak to peak", fmt(ptp), "m/s^2")
+    table.add_row("max magnet acceleration", fmt(s["max_magnet_accel"]),
+                  f"m/s^2 ({fmt(s['max_magnet_accel_g'])} g)")
+    table.add_row("units simulated", str(s["units_simulated"]),
+                  "steady state" if s["steady_state"] else "NOT steady")
+    table.add_row("step dt", fmt(s["dt"]), f"s ({s['dt_criterion']})")
+    Console().print(table)
+
+
+# ---------------------------------------------------------------------------------- commands
+@click.command("run")
+@case_options
+@click.option("--speed", type=float, metavar="V", help="Vehicle speed, m/s.")
+@click.option("--speed-ratio", type=float, metavar="A",
+              help="Speed as a fraction of the critical speed v_c = (pi/L) sqrt(EI/m).")
+@coupling_option
+@click.option("--dt", type=float, metavar="s",
+              help="Fixed RK4 step, s (default: chosen automatically; refused beyond RK4's "
+                   "stability limit).")
+@click.option("--json", "as_json", is_flag=True,
+              help="Print the summary as one JSON object on stdout (no table, no progress bar).")
+@click.option("--out", type=click.Path(path_type=Path), metavar="DIR",
+              help="Write DIR/summary.json, DIR/case.toml and the plots "
+                   "DIR/midspan_deflection.png, DIR/car_acceleration.png.")
+@click.option("--no-plot", is_flag=True, help="With --out, do not draw the plots.")
+def run_command(case_file: Path | None, preset: str | None, n_cars: int | None,
+                n_magnets: int | None, guideway: str | None, speed: float | None,
+                speed_ratio: float | None, coupling: str, n_modes: int | None,
+                damping_ratio: float | None, dt: float | None, as_json: bool,
+                out: Path | None, no_plot: bool) -> None:
+    """Simulate one case at one speed until the guideway response is steady.
+
+    The case is CASE.toml, or --preset, or (neither given) the shipped default case: preset
+    cai-chen, 2 cars x 8 magnets, single span. --cars, --magnets, --guideway, --modes and
+    --damping-ratio change it. Give exactly one of --speed and --speed-ratio; only the demo,
+    'maglevsim run' with neither a case nor a speed, assumes the default case at 100 m/s.
+
+    \b
+    Examples:
+      maglevsim run
+      maglevsim run --preset cai-chen --cars 2 --magnets 8 --speed-ratio 0.5 --json
+      maglevsim run my_case.toml --speed 120 --coupling iterated --out results/
+    """
+    given = {k: v for k, v in (("n_cars", n_cars), ("n_magnets", n_magnets),
+                               ("guideway", guideway), ("n_modes", n_modes),
+                               ("damping_ratio", damping_ratio), ("dt", dt), ("speed", speed),
+                               ("speed_ratio", speed_ratio), ("coupling", coupling))
+             if v is not None}
+    check_case_source(case_file, preset)
+    if speed is not None and speed_ratio is not None:
+        raise ParameterError("--speed", speed,
+                             "exactly one of --speed (m/s) and --speed-ratio (v/v_c), not both")
+    if speed is None and speed_ratio is None:
+        if case_file is None and preset is None:
+            speed = DEMO_SPEED
+        else:
+            raise ParameterError("--speed", MISSING,
+                                 "exactly one of --speed (m/s) and --speed-ratio (v/v_c); "
+                                 "only 'maglevsim run' without a case assumes 100 m/s")
+    case, label = load_cli_case(case_file, preset, given, n_cars=n_cars, n_magnets=n_magnets,
+                                guideway=guideway, n_modes=n_modes,
+                                damping_ratio=damping_ratio)
+    if out is not None:
+        prepare_out(out)
+    show_bar = not as_json and sys.stderr.isatty()
+    try:
+        with _progress(show_bar, case.solver.max_units) as callback:
+            result = simulate(case, speed=speed, speed_ratio=speed_ratio, coupling=coupling,
+                              dt=dt, progress=callback)
+    except ParameterError as exc:
+        raise exc.renamed(option_names(given)) from None
+    if not result.steady_state:
+        warn(f"steady state not reached within {case.solver.max_units} units "
+             "(solver.max_units); the last unit is reported")
+    if out is not None:
+        _write_outputs(result, out, plots=not no_plot)
+    if as_json:
+        click.echo(json.dumps(result.summary()))
+    else:
+        _print_summary(result, label)
+        if out is not None:
+            click.echo(f"results written to {out}")
+
+
+@click.command("presets")
+def presets_command() -> None:
+    """List the published cases usable with 'maglevsim run --preset NAME'."""
+    width = max(len(name) for name in presets.PRESETS)
+    for name, func in presets.PRESETS.items():
+        doc = (func.__doc__ or "").strip().splitlines()
+        click.echo(f"{name:<{width}}  {doc[0] if doc else ''}")
+    click.echo(f"\ndefault case file ('maglevsim run' without a case): {default_case_path()}")
