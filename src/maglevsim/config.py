@@ -265,13 +265,24 @@ def _make(cls, table: str, base, values: dict[str, Any], written: Any):
 
 
 def _agree(name: str, option: Any, table_name: str, table: dict[str, Any], key: str) -> Any:
-    """Merge a ``[preset_options]`` entry with the same quantity given in a table."""
+    """Merge a ``[preset_options]`` entry with the same quantity given in a table, checked.
+
+    The value goes to the preset function, not to a constructor, so it is checked here, named
+    where it was written (``preset_options.n_cars`` or ``vehicle.n_cars``).
+    """
     other = table.pop(key, None)
     if option is not None and other is not None and option != other:
         raise ParameterError(f"{table_name}.{key}", other,
                              f"the same value as preset_options.{name}={option!r} (or only one "
                              "of the two)", param=key)
-    return option if option is not None else other
+    where, label, value = (("preset_options", name, option) if option is not None
+                           else (table_name, key, other))
+    if value is None:
+        return None
+    try:
+        return params.PRESET_OPTIONS[name].check(value, label)
+    except ParameterError as exc:
+        raise exc.within(where) from None
 
 
 def _any_preset() -> str:

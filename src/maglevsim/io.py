@@ -347,4 +347,4 @@ def load(path: str | os.PathLike) -> Result | SweepResult:
     try:
         return from_xarray(ds)
     except ParameterError as exc:
-        raise ParameterError("file", str(p), f"a maglevsim result file ({exc})") from None
+        raise exc.in_file(p) from None
