@@ -67,7 +67,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 
 from . import params, presets
 from .case import Case, SolverSettings
-from .errors import MISSING, ParameterError, _Shown, choice_words
+from .errors import MISSING, ParameterError, Shown, choice_words
 from .guideway import Guideway
 from .params import PER_MAGNET_FIELDS, Param
 from .vehicle import Vehicle
@@ -174,7 +174,7 @@ def _dotted(loc: tuple) -> str:
 
 def _shown(value: Any) -> Any:
     if isinstance(value, dict):
-        return _Shown("{...}")
+        return Shown("{...}")
     return value
 
 
@@ -308,7 +308,7 @@ def _build(model: CaseFile, d: dict[str, Any]) -> Case:
         bases = {"vehicle": base.vehicle, "guideway": base.guideway, "solver": base.solver}
         name = model.name if model.name is not None else base.name
     elif model.preset_options is not None:
-        raise ParameterError("preset_options", _Shown("{...}"),
+        raise ParameterError("preset_options", Shown("{...}"),
                              "a [preset_options] table only together with preset = "
                              + _any_preset())
     else:

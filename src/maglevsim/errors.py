@@ -30,13 +30,14 @@ __all__ = [
     "check_bool",
     "interval_words",
     "choice_words",
+    "Shown",
     "MISSING",
 ]
 
 _KEEP = object()
 
 
-class _Shown:
+class Shown:
     """A stand-in value whose text is shown verbatim in an error message."""
 
     def __init__(self, text: str):
@@ -52,7 +53,7 @@ class _Shown:
 
 
 #: the value shown in an error about an entry or option that was not given
-MISSING = _Shown("<missing>")
+MISSING = Shown("<missing>")
 
 
 class MaglevsimError(Exception):
