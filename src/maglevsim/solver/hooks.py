@@ -12,6 +12,8 @@ import math
 
 from numba import njit
 
+from . import _cache  # noqa: F401  (cache keyed on all kernel sources: before any @njit)
+
 __all__ = ["front_position", "front_speed", "input_at", "interface_force", "extra_rhs",
            "shape_eval"]
 

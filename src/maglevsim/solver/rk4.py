@@ -35,6 +35,7 @@ import math
 import numpy as np
 from numba import njit
 
+from . import _cache  # noqa: F401  (cache keyed on all kernel sources: before any @njit)
 from .hooks import extra_rhs, front_position, front_speed, input_at, interface_force, shape_eval
 
 __all__ = ["advance"]
