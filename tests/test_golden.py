@@ -1,4 +1,5 @@
-"""Golden regression: pinned results of 6 cases x 4 schemes, bit for bit.
+"""Golden regression: pinned results of 6 cases x 4 schemes, bit for bit, on both compiled
+cores (the scalar core and the 4-wide vector kernel).
 
 Regenerate with ``python tests/golden/cases.py --write`` (prints the diff) only when a change
 of the numbers is intended and explained in the commit message.
@@ -21,11 +22,14 @@ PINNED = json.loads(golden.GOLDEN.read_text())
 CASES = golden.cases()
 
 
+@pytest.mark.parametrize("kernel", ["scalar", "vector"])
 @pytest.mark.parametrize("name", sorted(CASES))
-def test_golden_bit_for_bit(name):
+def test_golden_bit_for_bit(name, kernel):
+    # both compiled cores reproduce the pinned bits (so they agree with each other bit for bit)
     import maglevsim as ms
 
     case, ratio = CASES[name]
+    case = case.with_solver(kernel=kernel)
     new = {}
     for scheme in golden.SCHEMES:
         new[f"{name}/{scheme}"] = golden.record(ms.simulate(case, speed_ratio=ratio,

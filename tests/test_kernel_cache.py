@@ -28,7 +28,7 @@ y = case.vehicle.static_equilibrium(); yd = np.zeros_like(y)
 q = np.zeros((system.n_slots, 3)); qd = np.zeros_like(q)
 out = {}
 for scheme in ("coupled", "iterated"):
-    advance_chunk(system, scheme, N_STEPS, step.dt, 0.0, 100.0, y, yd, q, qd)
+    advance_chunk(system, scheme, N_STEPS, step.dt, 0.0, 100.0, y, yd, q, qd, kernel="scalar")
     out[scheme] = [float(v).hex() for v in np.concatenate([y, yd, q.ravel(), qd.ravel()])]
 st = getattr(rk4.advance, "stats", None)
 out["hits"] = sum(st.cache_hits.values()) if st is not None else -1
@@ -55,14 +55,13 @@ def test_edit_to_any_kernel_module_invalidates_the_cache(tmp_path):
     again = _run(pkg, cache, 40)
     assert again["hits"] > 0 and again["misses"] == 0      # served from the cache
     assert again["coupled"] == first["coupled"]
-    # edit hooks.py only (inlined into rk4.advance; rk4.py itself is untouched): the
-    # magnet's share of the linear interface force doubled
+    # edit hooks.py only (inlined into rk4.advance; rk4.py itself is untouched): the speed
+    # of the constant-speed motion, used by the convective term, doubled
     hooks = pkg / "maglevsim" / "solver" / "hooks.py"
     text = hooks.read_text()
-    old = "return kp * (yv - u) + cp * (ydv - ud), kpm * u + cpm * ud"
+    old = "    if kind == 0:\n        return v0\n"
     assert old in text
-    hooks.write_text(text.replace(old, "return kp * (yv - u) + cp * (ydv - ud), "
-                                       "2.0 * (kpm * u + cpm * ud)"))
+    hooks.write_text(text.replace(old, "    if kind == 0:\n        return 2.0 * v0\n"))
     edited = _run(pkg, cache, 40)
     assert edited["hits"] == 0 and edited["misses"] > 0    # recompiled, not served stale
     assert edited["coupled"] != first["coupled"]           # and the edit took effect

@@ -41,6 +41,9 @@ class SolverSettings:
         Keep the vehicle's histories of the whole run (from the first unit) in the result;
         by default only the reported steady-state passage is kept, so memory does not grow
         with the number of units.
+    kernel : {"auto", "scalar", "vector"}
+        Compiled core: ``"auto"`` runs the 4-wide vector kernel for the passive model (no
+        extension point in use) and the scalar core otherwise; both give the same bits.
     """
 
     dt: float | None = None
@@ -52,6 +55,7 @@ class SolverSettings:
     iter_tol: float = 1e-10
     max_iter: int = 50
     keep_history: bool = False
+    kernel: str = "auto"
 
     def __post_init__(self) -> None:
         params.check_fields(self, params.SOLVER)  # the table maglevsim.params.SOLVER

@@ -52,7 +52,8 @@ from .errors import (
 )
 
 __all__ = ["Param", "KINDS", "VEHICLE", "GUIDEWAY", "SOLVER", "PRESET_OPTIONS", "TABLES",
-           "SPAN_TYPES", "DAMPING_MODELS", "START_MODES", "MAX_COUNT", "PER_MAGNET_FIELDS",
+           "SPAN_TYPES", "DAMPING_MODELS", "START_MODES",
+           "KERNELS", "MAX_COUNT", "PER_MAGNET_FIELDS",
            "check_fields"]
 
 #: the kinds of parameter: a real number, an integer, a flag, a string out of a list of
@@ -65,6 +66,7 @@ SPAN_TYPES = ("single", "two-span")
 DAMPING_MODELS = ("modal", "viscous")
 #: the initial conditions of a run
 START_MODES = ("equilibrium", "rest")
+KERNELS = ("auto", "scalar", "vector")
 #: the largest number of cars, and of magnets per car
 MAX_COUNT = 1000
 
@@ -275,6 +277,8 @@ SOLVER: dict[str, Param] = _table(
           "the static load", lo=0.0, hi=1.0, lo_open=True),
     _count("max_iter", "cap on passes per step of the iterated scheme", 1, 10000),
     _flag("keep_history", "keep the vehicle's histories of the whole run"),
+    _choice("kernel", KERNELS, "compiled core: auto (the 4-wide vector kernel for the passive "
+            "model, else the scalar core), scalar, or vector"),
 )
 
 #: the ``[preset_options]`` of a case file: the shape arguments of a preset function

@@ -21,7 +21,8 @@ __all__ = ["KERNEL_SOURCES", "sources_digest", "install"]
 
 _HERE = Path(__file__).resolve().parent
 #: the modules the compiled kernel is built from (this one included: it defines the key)
-KERNEL_SOURCES = ("rk4.py", "hooks.py", "model.py", "_cache.py")
+KERNEL_SOURCES = ("rk4.py", "hooks.py", "model.py", "vector.py", "layout.py", "simd.py",
+                  "_cache.py")
 
 
 @functools.cache

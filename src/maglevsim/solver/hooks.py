@@ -55,14 +55,14 @@ def input_at(kind, x0, dx, r, dr, x):
 
 # ------------------------------------------------------------------ 2: interface force
 @njit(cache=True, inline="always")
-def interface_force(kind, params, m, kp, cp, kpm, cpm, minv, yv, ydv, u, ud, E, k, eo):
+def interface_force(kind, params, m, kp, cp, kpm, cpm, minv, yv, ydv, u, ud, S, k, eo):
     """Force of magnet ``m`` on the guideway (N, upward positive) and the acceleration it
     adds to the magnet's DOF (m/s^2) (:class:`.Interface`).
 
     ``kp, cp, kpm, cpm, minv``: the magnet's primary constants (N/m, N s/m, 1/s^2, 1/s, 1/kg);
     ``yv, ydv``: its displacement and velocity; ``u, ud``: the guideway input under it
-    (deflection plus r, and their total time derivative); ``E[k, eo:]``: its extra states at
-    stage ``k``.
+    (deflection plus r, and their total time derivative); ``S[k, eo:]``: its extra states at
+    stage ``k`` (``S``: the stage values of the flat state).
     Linear default: ``F = k_p (y - u) + c_p (y' - u')``; its vehicle part ``-k_p y - c_p y'`` is
     in the vehicle matrices, so the magnet gets ``(k_p u + c_p u') / m_p`` here.
     """
@@ -74,16 +74,16 @@ def interface_force(kind, params, m, kp, cp, kpm, cpm, minv, yv, ydv, u, ud, E, 
 
 # ------------------------------------------------------------------ 1: extra vehicle states
 @njit(cache=True, inline="always")
-def extra_rhs(kind, params, m, yv, ydv, u, ud, E, k, eo, AE):
-    """Derivatives of magnet ``m``'s extra states ``E[k, eo : eo + per_magnet]`` at stage ``k``
-    into ``AE[k, eo:]``
+def extra_rhs(kind, params, m, yv, ydv, u, ud, S, k, eo, D):
+    """Derivatives of magnet ``m``'s extra states ``S[k, eo : eo + per_magnet]`` at stage ``k``
+    into ``D[k, eo:]``
     (:class:`.ExtraStates`).
 
     Gap integral: ``d/dt e = (y - u) - params[m, 0]``, the deviation of the gap from its
     static value (m; e in m s), the state a controller's integral term needs.
     """
     if kind == 1:
-        AE[k, eo] = (yv - u) - params[m, 0]
+        D[k, eo] = (yv - u) - params[m, 0]
 
 
 # ------------------------------------------------------------------ mode shapes

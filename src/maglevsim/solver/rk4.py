@@ -40,128 +40,17 @@ from .hooks import extra_rhs, front_position, front_speed, input_at, interface_f
 
 __all__ = ["advance"]
 
-# Implementation note: every array is read out of the model's named tuples once, at the top of
-# :func:`advance`, and the inlined helpers below take arrays; reading a tuple's array inside the
-# step loop costs an atomic reference count per access (measured: 10-40x slower).
+# Implementation notes (speed). The state of a call is one flat vector
+# ``x = [y | y' | e | q | q']`` (q slot-major), the four RK4 stage values are the rows of ``S``
+# and their derivatives the rows of ``D`` (the derivative of a position is the stage's
+# velocity, copied), so stage formation and the final combination are one loop each. Every
+# array is read out of the model's named tuples once, before the step loop, and the step loop
+# calls no function that takes an array (numba reference-counts array arguments of inlined
+# functions with atomic operations: measured 3-7x slower). The hooks of the extension points
+# are called only when their kind is not the default, whose arithmetic is written in place.
 
 
-@njit(cache=True, inline="always")
-def _vehicle_rhs(grav, ay_ptr, ay_idx, ay_val, av_ptr, av_idx, av_val, Y, YD, k, AY):
-    """``AY[k] = A_y Y[k] + A_v YD[k] + g`` (each row in CSR order, A_y terms first)."""
-    for r in range(Y.shape[1]):
-        acc = grav[r]
-        for j in range(ay_ptr[r], ay_ptr[r + 1]):
-            acc = acc + ay_val[j] * Y[k, ay_idx[j]]
-        for j in range(av_ptr[r], av_ptr[r + 1]):
-            acc = acc + av_val[j] * YD[k, av_idx[j]]
-        AY[k, r] = acc
-
-
-@njit(cache=True, inline="always")
-def _guideway_free(nc2, w2, Q, QD, k, AQ):
-    """``AQ[k] = -2 zeta w QD[k] - w^2 Q[k]`` on every slot."""
-    for s in range(Q.shape[1]):
-        for n in range(Q.shape[2]):
-            AQ[k, s, n] = nc2[n] * QD[k, s, n] - w2[n] * Q[k, s, n]
-
-
-@njit(cache=True, inline="always")
-def _stage(c, x, X, A, k):
-    """Stage ``k``: ``X[k] = x + c A[k - 1]`` (flat views: ``x`` (n,), ``X``, ``A`` (4, n))."""
-    for j in range(x.size):
-        X[k, j] = x[j] + c * A[k - 1, j]
-
-
-@njit(cache=True, inline="always")
-def _start(x, X):
-    """Stage 1 is the state: ``X[0] = x``."""
-    for j in range(x.size):
-        X[0, j] = x[j]
-
-
-@njit(cache=True, inline="always")
-def _combine(w6, x, D):
-    """``x += dt/6 (D1 + 2 D2 + 2 D3 + D4)`` (stage derivatives ``D`` (4, n), flat)."""
-    for j in range(x.size):
-        x[j] = x[j] + w6 * (D[0, j] + 2.0 * D[1, j] + 2.0 * D[2, j] + D[3, j])
-
-
-@njit(cache=True, inline="always")
-def _record(i, src, dst):
-    """``dst[i] = src`` (flat views)."""
-    for j in range(src.size):
-        dst[i, j] = src[j]
-
-
-@njit(cache=True, inline="always")
-def _interface(p, k, SL, ROW, TAB, DTAB, Q, QD, cv, in_kind, in_x0, in_dx, in_r, in_dr, xs,
-               vs, offs, U, UD):
-    """Guideway input under every magnet at stage ``k`` (shape position ``p``) into ``U[k]``,
-    ``UD[k]``: deflection plus r(x), and its total time derivative."""
-    nm = Q.shape[2]
-    for m in range(SL.size):
-        s = SL[m]
-        if s < 0:
-            u = 0.0
-            ud = 0.0
-        else:
-            r = ROW[p, m]
-            au = 0.0
-            aud = 0.0
-            aux = 0.0
-            for n in range(nm):
-                ph = TAB[r, n]
-                qv = Q[k, s, n]
-                au = au + qv * ph
-                aud = aud + QD[k, s, n] * ph
-                aux = aux + qv * DTAB[r, n]
-            u = au
-            ud = aud + cv * aux
-        if in_kind != 0:
-            ri, dri = input_at(in_kind, in_x0, in_dx, in_r, in_dr, xs[p] - offs[m])
-            u = u + ri
-            ud = ud + vs[p] * dri
-        U[k, m] = u
-        UD[k, m] = ud
-
-
-@njit(cache=True, inline="always")
-def _track(i, h0, moff, two_n, n_rows, ns, SL, RMID, ROW):
-    """Slot (``SL``, -1 off the guideway) and shape rows (``ROW[0:3]``: step start, midpoint,
-    end) of every magnet for step ``i`` on the half-step table; the unit is decided from the
-    midpoint. Tracked incrementally from the previous step (no division per step)."""
-    h_mid = h0 + 1 + 2 * i
-    for m in range(SL.size):
-        hm = h_mid - moff[m]
-        if hm < 0:
-            SL[m] = -1
-            ROW[0, m] = 0
-            ROW[1, m] = 0
-            ROW[2, m] = 0
-            continue
-        if i == 0 or SL[m] < 0:
-            unit = hm // two_n
-            s = unit % ns
-            r = hm - unit * two_n
-        else:
-            r = RMID[m] + 2
-            s = SL[m]
-            while r >= two_n:
-                r -= two_n
-                s += 1
-                if s == ns:
-                    s = 0
-        SL[m] = s
-        RMID[m] = r
-        ka = r - 1
-        if ka < 0:
-            ka += n_rows
-        ROW[0, m] = ka
-        ROW[1, m] = r
-        ROW[2, m] = r + 1
-
-
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _shapes_direct(xs, offs, unit_len, ns, span, kind, lam, amp, slam, SL, ROW, TAB, DTAB):
     """Shapes of every magnet at the three stage positions ``xs`` (m), evaluated in place into
     rows ``p nmag + m`` of ``TAB``/``DTAB``; the slot from the midpoint position."""
@@ -184,10 +73,10 @@ def _shapes_direct(xs, offs, unit_len, ns, span, kind, lam, amp, slam, SL, ROW, 
 def advance(model, n_steps, st, h):
     """Advance the state ``st`` (:class:`~.model.State`) in place by ``n_steps`` RK4 steps.
 
-    ``h`` (:class:`~.model.History`) receives the values at the start of each step (``ydd``,
-    ``force`` and ``u`` those of stage 1; with probes, w, w', w'' at each probe of each slot).
-    Returns the number of steps completed (fewer than ``n_steps`` if the state became
-    non-finite).
+    ``h`` (:class:`~.model.History`, at least ``n_steps`` rows) receives the values at the
+    start of each step (``ydd``, ``force`` and ``u`` those of stage 1; with probes, w, w', w''
+    at each probe of each slot). Returns the number of steps completed (fewer than
+    ``n_steps`` if the state became non-finite).
     """
     # ---- the model, read once
     veh = model.vehicle
@@ -228,162 +117,241 @@ def advance(model, n_steps, st, h):
     pr_dphi = model.probes.dphi
     pr_ddphi = model.probes.ddphi
     sees = ctl.guideway_sees_vehicle
+    partitioned = ctl.partitioned
+    iterate = ctl.iterate
+    convective = ctl.convective
     dt = ctl.dt
     half = 0.5 * dt
     w6 = dt / 6.0
-    y = st.y
-    yd = st.yd
-    q = st.q
-    qd = st.qd
-    e = st.e
-    nv = y.size
-    ns, nm = q.shape
-    nmag = offs.size
-    ne = e.size
-    q1 = q.reshape(ns * nm)         # flat views for the stage sums
-    qd1 = qd.reshape(ns * nm)
     hy = h.y
     hyd = h.yd
     hydd = h.ydd
-    if h.y.shape[0] < n_steps:
-        raise ValueError("advance: the histories are shorter than n_steps")
-    hq = h.q.reshape((h.q.shape[0], ns * nm))
-    hqd = h.qd.reshape((h.qd.shape[0], ns * nm))
+    hq = h.q
+    hqd = h.qd
     hf = h.force
     hu = h.u
     he = h.e
     hpr = h.probe
     hpass = h.passes
-    # ---- stage values and derivatives, stage k at index k
-    Y = np.zeros((4, nv))
-    YD = np.zeros((4, nv))
-    AY = np.zeros((4, nv))
-    E = np.zeros((4, ne))
-    AE = np.zeros((4, ne))
-    Q = np.zeros((4, ns, nm))
-    QD = np.zeros((4, ns, nm))
-    AQ = np.zeros((4, ns, nm))
-    Q2 = Q.reshape((4, ns * nm))
-    QD2 = QD.reshape((4, ns * nm))
-    AQ2 = AQ.reshape((4, ns * nm))
-    U = np.zeros((4, nmag))
+    if hy.shape[0] < n_steps:
+        raise ValueError("advance: the histories are shorter than n_steps")
+    # ---- the flat state x = [y | y' | e | q | q'] and its stages
+    nv = st.y.size
+    ns, nm = st.q.shape
+    nmag = offs.size
+    ne = st.e.size
+    ng = ns * nm
+    oyd = nv
+    oe = 2 * nv
+    oq = oe + ne
+    oqd = oq + ng
+    N = oqd + ng
+    x = np.empty(N)
+    for r in range(nv):
+        x[r] = st.y[r]
+        x[oyd + r] = st.yd[r]
+    for j in range(ne):
+        x[oe + j] = st.e[j]
+    for s in range(ns):
+        for n in range(nm):
+            x[oq + s * nm + n] = st.q[s, n]
+            x[oqd + s * nm + n] = st.qd[s, n]
+    S = np.zeros((4, N))            # stage values
+    D = np.zeros((4, N))            # their derivatives
+    U = np.zeros((4, nmag))         # guideway input under each magnet, per stage
     UD = np.zeros((4, nmag))
-    F = np.zeros((4, nmag))
+    F = np.zeros((4, nmag))         # force on the guideway, per stage
     Fold = np.zeros((4, nmag))
-    # ---- slots and shape rows per magnet
+    # ---- slots and shape rows per magnet (ROW[0:3]: step start, midpoint, end)
     SL = np.full(nmag, -1, dtype=np.int64)
     RMID = np.zeros(nmag, dtype=np.int64)
     ROW = np.zeros((3, nmag), dtype=np.int64)
     use_table = sh.use
     moff = sh.moff
+    two_n = sh.two_n
+    h_mid0 = sh.h0 + 1
     if use_table:
         TAB = sh.phi
         DTAB = sh.dphi
     else:
         TAB = np.zeros((3 * nmag, nm))
         DTAB = np.zeros((3 * nmag, nm))
+    n_rows = TAB.shape[0]
     xs = np.zeros(3)
     vs = np.zeros(3)
-    cvs = np.zeros(4)
     fscale = 0.0
     for m in range(nmag):
         fscale = max(fscale, abs(fstat[m]))
     if fscale == 0.0:
         fscale = 1.0
+    done = n_steps
     for i in range(n_steps):
-        # ---- positions, speeds, slots and shapes of the step
+        # ---- positions and speeds at the step start, midpoint, end (extension point 4)
         for p in range(3):
             xs[p] = front_position(mo.kind, mo.x0, mo.v0, mo.accel, dt, i, 0.5 * p)
             vs[p] = front_speed(mo.kind, mo.v0, mo.accel, dt, i, 0.5 * p)
+        # ---- slots and shapes; the unit is decided at the midpoint
         if use_table:
-            _track(i, sh.h0, moff, sh.two_n, TAB.shape[0], ns, SL, RMID, ROW)
+            # rows of the half-step table, tracked incrementally (no division per step)
+            for m in range(nmag):
+                hm = h_mid0 - moff[m] + 2 * i
+                if hm < 0:
+                    SL[m] = -1
+                    ROW[0, m] = 0
+                    ROW[1, m] = 0
+                    ROW[2, m] = 0
+                    continue
+                if i == 0 or SL[m] < 0:
+                    unit = hm // two_n
+                    sl = unit % ns
+                    rr = hm - unit * two_n
+                else:
+                    rr = RMID[m] + 2
+                    sl = SL[m]
+                    while rr >= two_n:
+                        rr -= two_n
+                        sl += 1
+                        if sl == ns:
+                            sl = 0
+                SL[m] = sl
+                RMID[m] = rr
+                ka = rr - 1
+                if ka < 0:
+                    ka += n_rows
+                ROW[0, m] = ka
+                ROW[1, m] = rr
+                ROW[2, m] = rr + 1
         else:
             _shapes_direct(xs, offs, gw.unit_len, ns, gw.span, gw.kind, gw.lam, gw.amp,
                            gw.slam, SL, ROW, TAB, DTAB)
-        for k in range(4):
-            cvs[k] = vs[(k + 1) // 2] if ctl.convective else 0.0
-        # ---- record the step start
-        _record(i, y, hy)
-        _record(i, yd, hyd)
-        _record(i, q1, hq)
-        _record(i, qd1, hqd)
-        _record(i, e, he)
+        # ---- record the step start (and the probes: extension point 5)
+        for r in range(nv):
+            hy[i, r] = x[r]
+            hyd[i, r] = x[oyd + r]
+        for j in range(ne):
+            he[i, j] = x[oe + j]
         for s in range(ns):
+            for n in range(nm):
+                hq[i, s, n] = x[oq + s * nm + n]
+                hqd[i, s, n] = x[oqd + s * nm + n]
             for j in range(n_pr):
                 w = 0.0
                 dw = 0.0
                 ddw = 0.0
                 for n in range(nm):
-                    qv = q[s, n]
+                    qv = x[oq + s * nm + n]
                     w = w + qv * pr_phi[j, n]
                     dw = dw + qv * pr_dphi[j, n]
                     ddw = ddw + qv * pr_ddphi[j, n]
                 hpr[i, s, j, 0] = w
                 hpr[i, s, j, 1] = dw
                 hpr[i, s, j, 2] = ddw
-        # ---- stages: pass 1 of a partitioned step sees the guideway frozen at the step start
-        partitioned = ctl.partitioned
+        # ---- a partitioned step's first pass sees the guideway frozen at the step start
         if partitioned:
             for k in range(4):
-                for j in range(ns * nm):
-                    Q2[k, j] = q1[j]
-                    QD2[k, j] = qd1[j]
+                for j in range(oq, N):
+                    S[k, j] = x[j]
         passes = 0
         while True:
             passes += 1
-            # a monolithic step is one pass doing both subsystems at every stage; a
-            # partitioned pass does the vehicle's four stages, then the guideway's
+            # monolithic: one pass, both subsystems at every stage; partitioned: the vehicle's
+            # four stages (with the guideway stages of the previous pass), then the guideway's
             for half_pass in range(2 if partitioned else 1):
                 do_veh = not partitioned or half_pass == 0
                 do_gw = not partitioned or half_pass == 1
+                lo = 0 if do_veh else oq
+                hi = N if do_gw else oq
                 for k in range(4):
                     c = 0.0 if k == 0 else (half if k < 3 else dt)
                     p = (k + 1) // 2
+                    cv = vs[p] if convective else 0.0
+                    # -- stage values: x + c (derivative of the previous stage)
+                    if k == 0:
+                        for j in range(lo, hi):
+                            S[0, j] = x[j]
+                    else:
+                        for j in range(lo, hi):
+                            S[k, j] = x[j] + c * D[k - 1, j]
+                    # -- vehicle: y'' = A_y y + A_v y' + g (+ interface terms below)
                     if do_veh:
-                        if k == 0:
-                            _start(y, Y)
-                            _start(yd, YD)
-                            _start(e, E)
-                        else:
-                            _stage(c, y, Y, YD, k)
-                            _stage(c, yd, YD, AY, k)
-                            _stage(c, e, E, AE, k)
-                        _vehicle_rhs(grav, ay_ptr, ay_idx, ay_val, av_ptr, av_idx, av_val, Y,
-                                     YD, k, AY)
+                        for r in range(nv):
+                            D[k, r] = S[k, oyd + r]
+                            acc = grav[r]
+                            for j in range(ay_ptr[r], ay_ptr[r + 1]):
+                                acc = acc + ay_val[j] * S[k, ay_idx[j]]
+                            for j in range(av_ptr[r], av_ptr[r + 1]):
+                                acc = acc + av_val[j] * S[k, oyd + av_idx[j]]
+                            D[k, oyd + r] = acc
                         for j in range(ne):
-                            AE[k, j] = 0.0
+                            D[k, oe + j] = 0.0
+                    # -- guideway: q'' = -2 zeta w q' - w^2 q (+ modal loads below)
                     if do_gw:
-                        if k == 0:
-                            _start(q1, Q2)
-                            _start(qd1, QD2)
+                        for s in range(ns):
+                            for n in range(nm):
+                                jq = oq + s * nm + n
+                                D[k, jq] = S[k, oqd - oq + jq]
+                                D[k, oqd - oq + jq] = (nc2[n] * S[k, oqd - oq + jq]
+                                                       - w2[n] * S[k, jq])
+                    # -- interface: u = sum q phi + r(x), u' = sum q' phi + v (sum q phi' + r')
+                    for m in range(nmag):
+                        sl = SL[m]
+                        if sl < 0:
+                            u = 0.0
+                            ud = 0.0
                         else:
-                            _stage(c, q1, Q2, QD2, k)
-                            _stage(c, qd1, QD2, AQ2, k)
-                        _guideway_free(nc2, w2, Q, QD, k, AQ)
-                    _interface(p, k, SL, ROW, TAB, DTAB, Q, QD, cvs[k], in_kind, in_x0, in_dx,
-                               in_r, in_dr, xs, vs, offs, U, UD)
-                    # interface terms of every magnet, in magnet order
+                            rr = ROW[p, m]
+                            jq = oq + sl * nm
+                            au = 0.0
+                            aud = 0.0
+                            aux = 0.0
+                            for n in range(nm):
+                                ph = TAB[rr, n]
+                                qv = S[k, jq + n]
+                                au = au + qv * ph
+                                aud = aud + S[k, jq + ng + n] * ph
+                                aux = aux + qv * DTAB[rr, n]
+                            u = au
+                            ud = aud + cv * aux
+                        if in_kind != 0:  # extension point 3
+                            ri, dri = input_at(in_kind, in_x0, in_dx, in_r, in_dr,
+                                               xs[p] - offs[m])
+                            u = u + ri
+                            ud = ud + vs[p] * dri
+                        U[k, m] = u
+                        UD[k, m] = ud
+                    # -- interface terms of every magnet, in magnet order (extension points
+                    #    2 and 1); linear default: F = kp (y - u) + cp (y' - u'), the magnet's
+                    #    share -kp y - cp y' being in A_y, A_v
                     for m in range(nmag):
                         d = mag_dof[m]
-                        f, a = interface_force(itf_kind, itf_par, m, kp[m], cp[m], kpm[m],
-                                               cpm[m], minv[m], Y[k, d], YD[k, d], U[k, m],
-                                               UD[k, m], E, k, m * ne_m)
+                        yv = S[k, d]
+                        ydv = S[k, oyd + d]
+                        u = U[k, m]
+                        ud = UD[k, m]
+                        if itf_kind == 0:
+                            f = kp[m] * (yv - u) + cp[m] * (ydv - ud)
+                            a = kpm[m] * u + cpm[m] * ud
+                        else:
+                            f, a = interface_force(itf_kind, itf_par, m, kp[m], cp[m], kpm[m],
+                                                   cpm[m], minv[m], yv, ydv, u, ud, S, k,
+                                                   oe + m * ne_m)
                         if do_veh:
-                            AY[k, d] = AY[k, d] + a
+                            D[k, oyd + d] = D[k, oyd + d] + a
                             if ne_m > 0:
-                                extra_rhs(ex_kind, ex_par, m, Y[k, d], YD[k, d], U[k, m],
-                                          UD[k, m], E, k, m * ne_m, AE)
+                                extra_rhs(ex_kind, ex_par, m, yv, ydv, u, ud, S, k,
+                                          oe + m * ne_m, D)
                         if do_gw:
                             if not sees:
                                 f = fstat[m]
                             F[k, m] = f
-                            s = SL[m]
-                            if s >= 0:
+                            sl = SL[m]
+                            if sl >= 0:
                                 t = f * inv_ml
-                                r = ROW[p, m]
+                                rr = ROW[p, m]
+                                jq = oqd + sl * nm
                                 for n in range(nm):
-                                    AQ[k, s, n] = AQ[k, s, n] + t * TAB[r, n]
-            if not ctl.iterate or passes >= ctl.max_iter:
+                                    D[k, jq + n] = D[k, jq + n] + t * TAB[rr, n]
+            if not iterate or passes >= ctl.max_iter:
                 break
             err = 0.0
             for k in range(4):
@@ -393,18 +361,26 @@ def advance(model, n_steps, st, h):
             if passes > 1 and err <= ctl.iter_tol * fscale:
                 break
         for r in range(nv):
-            hydd[i, r] = AY[0, r]
+            hydd[i, r] = D[0, oyd + r]
         for m in range(nmag):
             hf[i, m] = F[0, m]
             hu[i, m] = U[0, m]
         hpass[i] = passes
-        # ---- combine the stages
-        _combine(w6, y, YD)
-        _combine(w6, yd, AY)
-        _combine(w6, e, AE)
-        _combine(w6, q1, QD2)
-        _combine(w6, qd1, AQ2)
-        if not (math.isfinite(y[0]) and math.isfinite(yd[0]) and math.isfinite(q[0, 0])
-                and math.isfinite(qd[0, 0])):
-            return i + 1
-    return n_steps
+        # ---- combine the stages: x += dt/6 (D1 + 2 D2 + 2 D3 + D4)
+        for j in range(N):
+            x[j] = x[j] + w6 * (D[0, j] + 2.0 * D[1, j] + 2.0 * D[2, j] + D[3, j])
+        if not (math.isfinite(x[0]) and math.isfinite(x[oyd]) and math.isfinite(x[oq])
+                and math.isfinite(x[oqd])):
+            done = i + 1
+            break
+    # ---- the state back to the caller's arrays
+    for r in range(nv):
+        st.y[r] = x[r]
+        st.yd[r] = x[oyd + r]
+    for j in range(ne):
+        st.e[j] = x[oe + j]
+    for s in range(ns):
+        for n in range(nm):
+            st.q[s, n] = x[oq + s * nm + n]
+            st.qd[s, n] = x[oqd + s * nm + n]
+    return done

@@ -24,10 +24,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..case import SolverSettings
-from ..errors import SimulationDiverged
-from . import rk4
+from ..errors import ParameterError, SimulationDiverged, check_choice
+from ..params import KERNELS
+from . import rk4, vector
 from .decay import free_decay_peak
 from .model import (
+    INPUT_NONE,
+    INTERFACE_LINEAR,
     MOTION_ACCELERATING,
     MOTION_CONSTANT,
     Extensions,
@@ -111,15 +114,16 @@ def advance_chunk(system: System, scheme: Scheme | str, n_steps: int, dt: float,
                   x_front0: float, speed: float, y: np.ndarray, yd: np.ndarray, q: np.ndarray,
                   qd: np.ndarray, *, convective: bool = True, iter_tol: float = 1e-10,
                   max_iter: int = 50, model: Model | None = None, e: np.ndarray | None = None,
-                  accel: float = 0.0) -> tuple[Chunk, int]:
+                  accel: float = 0.0, kernel: str = "auto") -> tuple[Chunk, int]:
     """Advance ``(y, yd, q, qd)`` (and the extra states ``e``) in place by ``n_steps`` steps.
 
     ``x_front0`` is the front magnet's position at the start (m), ``speed`` its speed (m/s),
     ``accel`` its acceleration (m/s^2; non-zero: positions ``x0 + v t + a t^2 / 2`` and the
     shapes evaluated at them); ``q`` has shape (n_slots, n_modes). ``model`` is the run's
     :class:`~.model.Model` (:func:`~.model.build_model`; built here with the no-op extensions
-    when not given). Returns the :class:`Chunk` and the number of steps completed (fewer than
-    ``n_steps`` if the state became non-finite).
+    when not given). ``kernel`` picks the compiled core (:func:`select_kernel`). Returns the
+    :class:`Chunk` and the number of steps completed (fewer than ``n_steps`` if the state
+    became non-finite).
     """
     sch = get_scheme(scheme)
     if model is None:
@@ -136,10 +140,31 @@ def advance_chunk(system: System, scheme: Scheme | str, n_steps: int, dt: float,
     else:
         shapes = model.shapes._replace(use=False)
         motion = Motion(MOTION_ACCELERATING, float(x_front0), float(speed), float(accel))
-    done = rk4.advance(model._replace(shapes=shapes, motion=motion), n_steps,
-                       State(y, yd, q, qd, e), h)
+    model = model._replace(shapes=shapes, motion=motion)
+    done = select_kernel(model, kernel)(model, n_steps, State(y, yd, q, qd, e), h)
     return Chunk(y=h.y, yd=h.yd, ydd=h.ydd, q=h.q, qd=h.qd, force=h.force, u=h.u,
                  passes=h.passes, e=h.e, probe=h.probe), done
+
+
+def is_passive(model: Model) -> bool:
+    """Whether every extension point of ``model`` holds its default (the paper's model)."""
+    return (model.interface.kind == INTERFACE_LINEAR and model.extra.per_magnet == 0
+            and model.input.kind == INPUT_NONE and model.probes.n == 0
+            and model.motion.kind == MOTION_CONSTANT)
+
+
+def select_kernel(model: Model, kernel: str = "auto"):
+    """The compiled core for ``model``: ``"scalar"`` (:func:`.rk4.advance`, every model),
+    ``"vector"`` (:func:`.vector.advance_model`, the passive model only) or ``"auto"`` (the
+    vector kernel when the model is passive). Both give the same bits."""
+    check_choice("kernel", kernel, KERNELS)
+    passive = is_passive(model)
+    if kernel == "vector" and not passive:
+        raise ParameterError("kernel", kernel, "'auto' or 'scalar' for a model that uses an "
+                             "extension point (the vector kernel runs the passive model only)")
+    if kernel == "scalar" or not passive:
+        return rk4.advance
+    return vector.advance_model
 
 
 _ANDERSON_MEMORY = 30
@@ -220,7 +245,7 @@ def run_steady(system: System, speed: float, scheme: Scheme | str, step: StepCho
     b = 0
     while b < settings.max_units:
         ch, done = advance_chunk(system, sch, n, dt, b * Lu, speed, y, yd, q, qd, model=model,
-                                 e=e)
+                                 e=e, kernel=settings.kernel)
         steps += n
         if done < n or not all(np.isfinite(a).all() and np.abs(a).max(initial=0.0) < _RUNAWAY
                                for a in (y, yd, q, qd)):
@@ -296,4 +321,4 @@ def run_steady(system: System, speed: float, scheme: Scheme | str, step: StepCho
     )
 
 
-__all__ = ["run_steady", "advance_chunk", "SteadyRun", "Chunk"]
+__all__ = ["run_steady", "advance_chunk", "select_kernel", "is_passive", "SteadyRun", "Chunk"]

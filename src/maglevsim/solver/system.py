@@ -81,7 +81,7 @@ class System:
 
         The table holds the front magnet's start and the magnet offsets in half steps, the
         unit length in half steps, and the shapes and slopes on the grid, shape
-        ``(two_n + 1, n_modes)``.
+        ``(two_n + 1, padded modes)`` (zero columns up to a multiple of 4).
         """
         half = 0.5 * speed * dt
         gw = self.guideway
@@ -101,7 +101,13 @@ class System:
         key = (two_n, gw.unit_length)
         if self._table_key != key:
             phi, dphi = gw.shapes(np.arange(two_n + 1) * (gw.unit_length / two_n))
-            self._table = (np.ascontiguousarray(phi.T), np.ascontiguousarray(dphi.T))
+            # columns padded with zeros to a multiple of 4 (the vector kernel reads 4 modes at
+            # a time; the scalar core reads the first n_modes)
+            nmp = -(-self.n_modes // 4) * 4
+            tab = np.zeros((2, two_n + 1, nmp))
+            tab[0, :, :self.n_modes] = phi.T
+            tab[1, :, :self.n_modes] = dphi.T
+            self._table = (tab[0], tab[1])
             self._table_key = key
         return ShapeTable(True, int(h0), np.ascontiguousarray(moff, dtype=np.int64), two_n,
                           *self._table)
