@@ -472,6 +472,18 @@ def _assemble(case: Case, coupling: str, speeds: np.ndarray, points: list[dict])
 _POOL: dict[str, Any] = {}
 
 
+def _worker_init() -> None:
+    """Process-pool worker initializer: one BLAS/OpenMP thread per worker process.
+
+    K workers on K cores already fill the machine; threaded BLAS inside each (the set-up's
+    eigenvalue solves, the steady-state least squares) would only oversubscribe it.
+    """
+    import numpy  # noqa: F401  (loads BLAS first, so that threadpoolctl finds it)
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(limits=1)
+
+
 def _pool(workers: int):
     """A process pool of ``workers`` (spawn) kept for later sweeps of this process.
 
@@ -486,7 +498,8 @@ def _pool(workers: int):
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    ex = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+    ex = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                             initializer=_worker_init)
     _POOL.update(executor=ex, workers=workers)
     if not _POOL.get("atexit"):
         atexit.register(_shutdown_pool)
