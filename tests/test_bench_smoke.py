@@ -1,9 +1,12 @@
-"""Smoke tests of the benchmark scripts in bench/ (no assertion on timings)."""
+"""In-process checks of the benchmark helpers in bench/ (no assertion on timings).
+
+``bench/core.py --quick`` itself runs once, within ``bench/run.py --quick``, in
+``test_bench_suite.py``.
+"""
 
 from __future__ import annotations
 
 import importlib.util
-import subprocess
 import sys
 from pathlib import Path
 
@@ -21,16 +24,6 @@ def _load(name: str):
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
-
-
-def test_core_quick_runs():
-    proc = subprocess.run([sys.executable, str(BENCH / "core.py"), "--quick"],
-                          capture_output=True, text=True, timeout=300, cwd=BENCH.parent)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    out = proc.stdout
-    assert "case" in out and "kernel steps/s" in out and "numpy steps/s" in out
-    assert "speed-up" in out and "max rel diff" in out
-    assert "(a) 2 cars x 8 magnets" in out and "(b) 1 car x 1 magnet" in out
 
 
 def _kernel(system, scheme, n, dt, x0, v, conv_v, y, yd, q, qd):
@@ -123,10 +116,3 @@ def test_flops_per_step_hand_count():
     assert core.flops_per_step(system, n_on=0) == 864 - 4 * (62 + 21)
     assert core.attainable_gflops(0.01) > 0.0
 
-
-def test_core_quick_reports_flops():
-    proc = subprocess.run([sys.executable, str(BENCH / "core.py"), "--quick"],
-                          capture_output=True, text=True, timeout=300, cwd=BENCH.parent)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "flops/step" in proc.stdout and "GFLOP/s" in proc.stdout
-    assert "attainable on one core" in proc.stdout

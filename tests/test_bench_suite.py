@@ -1,7 +1,13 @@
-"""Smoke tests of the benchmark suite in bench/ (``--quick``; no assertion on timings)."""
+"""Smoke tests of the benchmark suite in bench/ (``--quick``; no assertion on timings).
+
+``bench/run.py --quick`` runs every script once (each in its own subprocess) and prints their
+tables; it is run **once** for this module and each test checks its part of the output, so no
+script runs twice.
+"""
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -9,6 +15,7 @@ from pathlib import Path
 import pytest
 
 BENCH = Path(__file__).resolve().parents[1] / "bench"
+SCRIPTS = ("core.py", "study.py", "scaling.py", "memory.py", "steady.py")
 
 #: script -> strings its output must contain (title and the table's header line)
 EXPECTED = {
@@ -25,13 +32,48 @@ EXPECTED = {
                   "units plain", "units accel", "ratio", "converged?", "max rel diff Y_g",
                   "wall plain (s)", "wall accel (s)"],
 }
+#: script -> first word of its table's header line
+TABLE_FIRST = {"study.py": "run", "scaling.py": "growth", "memory.py": "case",
+               "steady.py": "case"}
 
 
-def _run(name: str) -> str:
-    proc = subprocess.run([sys.executable, str(BENCH / name), "--quick"], capture_output=True,
-                          text=True, timeout=300, cwd=BENCH.parent)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    return proc.stdout
+class SuiteRun:
+    """The output of one ``bench/run.py --quick``, split into the scripts' sections."""
+
+    def __init__(self, proc: subprocess.CompletedProcess):
+        self.returncode = proc.returncode
+        self.stdout = proc.stdout
+        self.stderr = proc.stderr
+        parts = re.split(r"^==== bench/(\S+) --quick =+$", proc.stdout, flags=re.M)
+        # parts: [before, name1, text1, name2, text2, ...]; the summary follows the last one
+        self.sections = dict(zip(parts[1::2], parts[2::2], strict=True))
+        if self.sections:
+            last = parts[-2]
+            self.sections[last] = self.sections[last].split("benchmark suite summary")[0]
+
+    def section(self, name: str) -> str:
+        assert name in self.sections, f"no section for {name} in:\n{self.stdout}"
+        return self.sections[name]
+
+    def status(self, name: str) -> tuple[str, str]:
+        """(exit code, status) of ``name`` in the summary table."""
+        for ln in self.stdout.splitlines():
+            cells = ln.split()
+            if cells and cells[0] == f"bench/{name}":
+                return cells[1], cells[-1]
+        raise AssertionError(f"bench/{name} missing from the summary:\n{self.stdout}")
+
+    def check_ran(self, name: str) -> str:
+        """The section of ``name``, after checking that the script exited 0."""
+        assert self.status(name) == ("0", "ok"), self.stdout + self.stderr
+        return self.section(name)
+
+
+@pytest.fixture(scope="module")
+def suite() -> SuiteRun:
+    proc = subprocess.run([sys.executable, str(BENCH / "run.py"), "--quick"],
+                          capture_output=True, text=True, timeout=900, cwd=BENCH.parent)
+    return SuiteRun(proc)
 
 
 def _header_line(out: str, first: str) -> str:
@@ -41,27 +83,40 @@ def _header_line(out: str, first: str) -> str:
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
-def test_bench_quick_runs(name):
-    out = _run(name)
+def test_bench_quick_runs(suite, name):
+    out = suite.check_ran(name)
     for text in EXPECTED[name]:
         assert text in out, f"{text!r} missing from the output of {name}:\n{out}"
     # the table has its header, a rule under it and at least one row
     lines = out.splitlines()
-    first = {"study.py": "run", "scaling.py": "growth", "memory.py": "case",
-             "steady.py": "case"}[name]
-    i = lines.index(_header_line(out, first))
+    i = lines.index(_header_line(out, TABLE_FIRST[name]))
     assert set(lines[i + 1].replace(" ", "")) == {"-"}
     assert lines[i + 2].strip() and not set(lines[i + 2].replace(" ", "")) <= {"-"}
 
 
-def test_run_all_quick():
-    out = _run("run.py")
-    for name in ("core.py", *EXPECTED):
+def test_core_quick_runs(suite):
+    out = suite.check_ran("core.py")
+    assert "case" in out and "kernel steps/s" in out and "numpy steps/s" in out
+    assert "speed-up" in out and "max rel diff" in out
+    assert "(a) 2 cars x 8 magnets" in out and "(b) 1 car x 1 magnet" in out
+
+
+def test_core_quick_reports_flops(suite):
+    out = suite.check_ran("core.py")
+    assert "flops/step" in out and "GFLOP/s" in out
+    assert "attainable on one core" in out
+
+
+def test_run_all_quick(suite):
+    assert suite.returncode == 0, suite.stdout + suite.stderr
+    out = suite.stdout
+    for name in SCRIPTS:
         assert f"==== bench/{name} --quick" in out
-    assert "kernel steps/s" in out  # core.py's table
+    assert "kernel steps/s" in suite.section("core.py")  # core.py's table
     for name, texts in EXPECTED.items():
-        assert texts[0] in out, f"{name}'s table missing from run.py's output"
+        assert texts[0] in suite.section(name), f"{name}'s table missing from run.py's output"
     assert "benchmark suite summary (--quick)" in out
     summary = [ln for ln in out.splitlines() if ln.startswith("benchmark ") and "exit code" in ln]
     assert summary and "status" in summary[0]
     assert "FAILED" not in out
+    assert [suite.status(name) for name in SCRIPTS] == [("0", "ok")] * len(SCRIPTS)
