@@ -4,9 +4,9 @@ Usage::
 
     python bench/run.py [--quick]
 
-Runs ``core.py``, ``study.py``, ``scaling.py``, ``memory.py`` and ``steady.py``, each in its own
-subprocess with this interpreter (``--quick`` passed through), their output shown as it comes,
-then a summary of exit codes and wall times. Exits non-zero if any of them fails.
+Runs ``core.py``, ``study.py``, ``scaling.py``, ``memory.py``, ``steady.py`` and ``setup.py``,
+each in its own subprocess with this interpreter (``--quick`` passed through), their output
+shown as it comes, then a summary of exit codes and wall times. Exits non-zero if any of them fails.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from pathlib import Path
 from _common import print_table
 
 HERE = Path(__file__).resolve().parent
-SCRIPTS = ("core.py", "study.py", "scaling.py", "memory.py", "steady.py")
+SCRIPTS = ("core.py", "study.py", "scaling.py", "memory.py", "steady.py", "setup.py")
 HEADER = ("benchmark", "exit code", "wall (s)", "status")
 
 

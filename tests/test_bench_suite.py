@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 BENCH = Path(__file__).resolve().parents[1] / "bench"
-SCRIPTS = ("core.py", "study.py", "scaling.py", "memory.py", "steady.py")
+SCRIPTS = ("core.py", "study.py", "scaling.py", "memory.py", "steady.py", "setup.py")
 
 #: script -> strings its output must contain (title and the table's header line)
 EXPECTED = {
@@ -31,10 +31,13 @@ EXPECTED = {
     "steady.py": ["maglevsim steady-state acceleration benchmark (--quick smoke test)",
                   "units plain", "units accel", "ratio", "converged?", "max rel diff Y_g",
                   "wall plain (s)", "wall accel (s)"],
+    "setup.py": ["maglevsim set-up (step choice) benchmark (--quick smoke test)",
+                 "plain scan (ms)", "choose_step (ms)", "speed-up", "simulate (ms)",
+                 "set-up share", "same limit?"],
 }
 #: script -> first word of its table's header line
 TABLE_FIRST = {"study.py": "run", "scaling.py": "growth", "memory.py": "case",
-               "steady.py": "case"}
+               "steady.py": "case", "setup.py": "case"}
 
 
 class SuiteRun:
