@@ -334,14 +334,16 @@ def controls(scheme: Scheme, dt: float, convective: bool = True, iter_tol: float
 def profile_input(x: np.ndarray, r: np.ndarray) -> GuidewayInput:
     """Extension point 3 from a profile ``r`` (m) sampled at equally spaced ``x`` (m).
 
-    The slope is that of the linear interpolant on each interval (central differences at
-    the samples, one-sided at the ends), so r and r' are consistent to O(dx^2).
+    The slope is interpolated linearly from central differences at the samples (one-sided
+    at the ends), so r and r' are consistent to O(dx^2).
     """
     x = _f(x)
     r = _f(r)
     if x.ndim != 1 or x.size < 2 or x.shape != r.shape:
         raise ValueError("profile_input: x and r must be 1-D of equal length >= 2")
-    dx = float(x[1] - x[0])
+    # the spacing from the end points: x[1] - x[0] carries the rounding of x[1] (relative
+    # error ~ eps |x0| / dx), which would shift the interpolant in proportion to x - x0
+    dx = float((x[-1] - x[0]) / (x.size - 1))
     if not np.allclose(np.diff(x), dx, rtol=1e-9, atol=0.0) or dx <= 0:
         raise ValueError("profile_input: x must be increasing and equally spaced")
     return GuidewayInput(INPUT_PROFILE, float(x[0]), dx, r, _f(np.gradient(r, dx)))
