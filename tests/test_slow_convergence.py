@@ -33,7 +33,7 @@ def test_step_halving_twice_changes_little(n_cars, n_magnets, guideway):
     assert all(r.steady_state for r in runs)
     assert runs[2].steps_per_unit == 4 * runs[0].steps_per_unit
     for a, b in zip(runs[:-1], runs[1:], strict=True):
-        assert _rel(a.peak_deflection, b.peak_deflection) < 1e-5
+        assert _rel(a.max_deflection, b.max_deflection) < 1e-5
         assert _rel(np.abs(a.car_acceleration).max(), np.abs(b.car_acceleration).max()) < 1e-5
 
 
@@ -41,7 +41,7 @@ def test_adding_modes_converges_single_span():
     # stated: 10 -> 20 -> 40 modes, the change of Y_g shrinks (series ~ n^-3 to n^-4; today
     # 4.5e-5 then 3.0e-6) and 20 -> 40 changes it by < 1e-5 relative
     case = ms.presets.cai_chen_corrected().with_solver(**TIGHT)
-    Y = [ms.simulate(case.with_guideway(n_modes=n), speed_ratio=0.5).peak_deflection
+    Y = [ms.simulate(case.with_guideway(n_modes=n), speed_ratio=0.5).max_deflection
          for n in (10, 20, 40)]
     d1, d2 = _rel(Y[0], Y[2]), _rel(Y[1], Y[2])
     assert d2 < 1e-5
@@ -52,7 +52,7 @@ def test_adding_modes_converges_two_span():
     # stated: 20 -> 40 -> 80 modes per two-span unit change Y_g by < 2e-4 and < 3e-5 relative
     # (today about 1e-4 and 1e-5; the 10 -> 20 quick test allows 1e-3)
     case = ms.presets.cai_chen_corrected(guideway="two-span").with_solver(**TIGHT)
-    Y = [ms.simulate(case.with_guideway(n_modes=n), speed_ratio=0.5).peak_deflection
+    Y = [ms.simulate(case.with_guideway(n_modes=n), speed_ratio=0.5).max_deflection
          for n in (20, 40, 80)]
     assert _rel(Y[0], Y[1]) < 2e-4
     assert _rel(Y[1], Y[2]) < 3e-5
