@@ -72,7 +72,7 @@ spent = [0.0]
 orig = ts.choose_step
 def timed(*a, **k):
     t = time.perf_counter(); r = orig(*a, **k); spent[0] += time.perf_counter() - t; return r
-import maglevsim.simulate as sm
+sm = sys.modules["maglevsim.simulate"]  # (the package's `simulate` is the function)
 sm.choose_step = timed
 best = best_setup = float("inf")
 for rep in range(5):
@@ -133,7 +133,8 @@ def main(argv: list[str] | None = None) -> int:
     width = max(len(r[0]) for r in rows) + 2
     print(f"{'quantity':<{width}}{'baseline':>12}{'current':>12}{'ratio':>8}")
     for label, b, c in rows:
-        print(f"{label:<{width}}{b:>12.4g}{c:>12.4g}{b / c:>8.2f}")
+        ratio = f"{b / c:>8.2f}" if c > 0 else f"{'-':>8}"
+        print(f"{label:<{width}}{b:>12.4g}{c:>12.4g}{ratio}")
     return 0
 
 

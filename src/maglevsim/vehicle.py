@@ -23,6 +23,7 @@ which, with the primary spring's ground side moved to the right-hand side, reads
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -191,7 +192,12 @@ class Vehicle:
 
         K and C include the primary suspension's own terms (``k_p``, ``c_p`` on each magnet's
         diagonal); the guideway then enters only through the right-hand side (Eq. 11).
+        Assembled once per vehicle; each call returns fresh copies.
         """
+        return tuple(a.copy() for a in self._matrices)
+
+    @cached_property
+    def _matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         n = self.n_dof
         M = np.zeros((n, n))
         K = np.zeros((n, n))

@@ -20,9 +20,33 @@ def free_response(q0: np.ndarray, qd0: np.ndarray, w: np.ndarray, zeta: np.ndarr
                   t: np.ndarray) -> np.ndarray:
     """Modal coordinates ``q(t)`` of free vibration, shape (n_modes, len(t)), m."""
     wd = w * np.sqrt(1.0 - zeta**2)
-    env = np.exp(-np.outer(zeta * w, t))
+    env, cos, sin = _basis(w, zeta, t)
     b = (qd0 + zeta * w * q0) / wd
-    return env * (q0[:, None] * np.cos(np.outer(wd, t)) + b[:, None] * np.sin(np.outer(wd, t)))
+    return env * (q0[:, None] * cos + b[:, None] * sin)
+
+
+def _basis(w: np.ndarray, zeta: np.ndarray, t: np.ndarray) -> tuple:
+    """``exp(-zeta w t)``, ``cos(w_d t)``, ``sin(w_d t)`` (n_modes, len(t)); the same for every
+    unit released in a run (same modes, same sample times), so kept for the last few grids."""
+    key = (w.tobytes(), zeta.tobytes(), t.tobytes())
+    hit = _BASES.get(key)
+    if hit is None:
+        wd = w * np.sqrt(1.0 - zeta**2)
+        arg = np.outer(wd, t)
+        hit = (np.exp(-np.outer(zeta * w, t)), np.cos(arg), np.sin(arg))
+        if 3 * arg.nbytes > _BASIS_MAX_BYTES:
+            return hit
+        if len(_BASES) >= _BASES_KEPT:
+            _BASES.pop(next(iter(_BASES)))
+        _BASES[key] = hit
+    return hit
+
+
+#: sample grids whose basis is kept (a run uses one or two blocks of its grid)
+_BASES_KEPT = 4
+#: a basis larger than this (bytes) is not kept
+_BASIS_MAX_BYTES = 16 * 2**20
+_BASES: dict = {}
 
 
 def free_decay_peak(q0: np.ndarray, qd0: np.ndarray, w: np.ndarray, zeta: np.ndarray,

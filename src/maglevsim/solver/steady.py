@@ -34,6 +34,7 @@ from .model import (
     MOTION_ACCELERATING,
     MOTION_CONSTANT,
     Extensions,
+    History,
     Model,
     Motion,
     State,
@@ -114,26 +115,37 @@ def advance_chunk(system: System, scheme: Scheme | str, n_steps: int, dt: float,
                   x_front0: float, speed: float, y: np.ndarray, yd: np.ndarray, q: np.ndarray,
                   qd: np.ndarray, *, convective: bool = True, iter_tol: float = 1e-10,
                   max_iter: int = 50, model: Model | None = None, e: np.ndarray | None = None,
-                  accel: float = 0.0, kernel: str = "auto") -> tuple[Chunk, int]:
+                  accel: float = 0.0, kernel: str = "auto",
+                  out: Chunk | None = None) -> tuple[Chunk, int]:
     """Advance ``(y, yd, q, qd)`` (and the extra states ``e``) in place by ``n_steps`` steps.
 
     ``x_front0`` is the front magnet's position at the start (m), ``speed`` its speed (m/s),
     ``accel`` its acceleration (m/s^2; non-zero: positions ``x0 + v t + a t^2 / 2`` and the
     shapes evaluated at them); ``q`` has shape (n_slots, n_modes). ``model`` is the run's
     :class:`~.model.Model` (:func:`~.model.build_model`; built here with the no-op extensions
-    when not given). ``kernel`` picks the compiled core (:func:`select_kernel`). Returns the
+    when not given). ``kernel`` picks the compiled core (:func:`select_kernel`). ``out``: a
+    chunk of at least ``n_steps`` steps whose arrays are reused for the histories (the driver
+    recycles the chunks that left its window: no new pages per unit). Returns the
     :class:`Chunk` and the number of steps completed (fewer than ``n_steps`` if the state
     became non-finite).
     """
-    sch = get_scheme(scheme)
     if model is None:
-        model = build_model(system.vehicle, system.guideway, system.n_slots, sch, dt,
-                            convective=convective, iter_tol=iter_tol, max_iter=max_iter,
-                            vehicle_arrays=system.vehicle_model,
-                            guideway_arrays=system.guideway_model)
+        sch = get_scheme(scheme)
+        key = (sch.name, dt, bool(convective), iter_tol, max_iter)
+        model = system.models.get(key)
+        if model is None:
+            model = system.models[key] = build_model(
+                system.vehicle, system.guideway, system.n_slots, sch, dt,
+                convective=convective, iter_tol=iter_tol, max_iter=max_iter,
+                vehicle_arrays=system.vehicle_model, guideway_arrays=system.guideway_model)
     nv, (ns, nm), nmag = y.size, q.shape, system.vehicle.n_magnets_total
     e = np.zeros(nmag * model.extra.per_magnet) if e is None else e
-    h = new_history(n_steps, nv, ns, nm, nmag, e.size, model.probes.n)
+    if out is not None and out.y.shape[0] == n_steps and out.e.shape[1] == e.size \
+            and out.probe.shape[2] == model.probes.n:
+        h = History(out.y, out.yd, out.ydd, out.q, out.qd, out.force, out.u, out.passes, out.e,
+                    out.probe)
+    else:
+        h = new_history(n_steps, nv, ns, nm, nmag, e.size, model.probes.n)
     if accel == 0.0:
         shapes = system.shape_table(dt, speed, x_front0)
         motion = Motion(MOTION_CONSTANT, float(x_front0), float(speed), 0.0)
@@ -227,7 +239,8 @@ def run_steady(system: System, speed: float, scheme: Scheme | str, step: StepCho
     e = np.zeros(veh.n_magnets_total * model.extra.per_magnet)
     lever = 0.5 * veh.car_length
 
-    window: deque[Chunk] = deque(maxlen=None if settings.keep_history else n_window)
+    window: deque[Chunk] = deque()
+    spare: list[Chunk] = []  # chunks that left the window: their arrays are reused
     slot_max = np.zeros((ns, phi_obs.shape[0]))
     released = 0  # next unit to release
     peaks: list[np.ndarray] = []
@@ -245,7 +258,8 @@ def run_steady(system: System, speed: float, scheme: Scheme | str, step: StepCho
     b = 0
     while b < settings.max_units:
         ch, done = advance_chunk(system, sch, n, dt, b * Lu, speed, y, yd, q, qd, model=model,
-                                 e=e, kernel=settings.kernel)
+                                 e=e, kernel=settings.kernel,
+                                 out=spare.pop() if spare else None)
         steps += n
         if done < n or not all(np.isfinite(a).all() and np.abs(a).max(initial=0.0) < _RUNAWAY
                                for a in (y, yd, q, qd)):
@@ -255,6 +269,8 @@ def run_steady(system: System, speed: float, scheme: Scheme | str, step: StepCho
         passes_total += int(ch.passes.sum())
         passes_max = max(passes_max, int(ch.passes.max()))
         window.append(ch)
+        if not settings.keep_history and len(window) > n_window:
+            spare.append(window.popleft())
         w_obs = np.einsum("tsn,on->tso", ch.q, phi_obs)
         slot_max = np.maximum(slot_max, np.abs(w_obs).max(axis=0))
         b += 1

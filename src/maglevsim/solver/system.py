@@ -3,6 +3,7 @@ frozen-position state matrix of the stability check."""
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -14,6 +15,8 @@ from .model import ShapeTable, guideway_model, vehicle_model
 
 #: longest shape table (rows) kept; beyond it the shapes are evaluated at each stage
 MAX_TABLE_ROWS = 4_000_000
+#: a position counts as on the half-step grid within this fraction of a half step
+ALIGN_TOL = 1e-6
 
 
 def slots_needed(vehicle: Vehicle, guideway: Guideway) -> int:
@@ -30,6 +33,20 @@ def units_behind(vehicle: Vehicle, guideway: Guideway) -> int:
     """``ceil(D / L_u)`` with a tolerance for round-off."""
     r = vehicle.length_loaded / guideway.unit_length
     return int(math.ceil(r - 1e-9))
+
+
+@functools.lru_cache(maxsize=8)
+def _half_step_table(guideway: Guideway, two_n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Shapes and slopes of ``guideway``'s modes on ``two_n + 1`` equally spaced points of a
+    unit, shape ``(two_n + 1, padded modes)``: columns padded with zeros to a multiple of 4
+    (the vector kernel reads 4 modes at a time; the scalar core reads the first n_modes).
+    Shared by every run on the same guideway and grid (read-only)."""
+    n = guideway.n_modes
+    phi, dphi = guideway.shapes(np.arange(two_n + 1) * (guideway.unit_length / two_n))
+    tab = np.zeros((2, two_n + 1, -(-n // 4) * 4))
+    tab[0, :, :n] = phi.T
+    tab[1, :, :n] = dphi.T
+    return tab[0], tab[1]
 
 
 @dataclass
@@ -59,8 +76,8 @@ class System:
         self.M, self.C, self.K = M, C, K
         self.vehicle_model = vehicle_model(veh)
         self.guideway_model = guideway_model(gw, self.n_slots)
-        self._table_key: tuple | None = None
-        self._table: tuple = ()
+        self._grids: dict = {}    # (dt, speed) -> alignment of the unit and the offsets
+        self.models: dict = {}    # default (passive) models by their controls, reused
 
     @property
     def n_vehicle(self) -> int:
@@ -85,32 +102,23 @@ class System:
         """
         half = 0.5 * speed * dt
         gw = self.guideway
-
-        def whole(a):
-            a = np.asarray(a, dtype=float) / half
-            return np.all(np.abs(a - np.rint(a)) < 1e-6), np.rint(a).astype(np.int64)
-
-        ok_u, two_n = whole(gw.unit_length)
-        ok_f, h0 = whole(x_front0)
-        ok_m, moff = whole(self.offs)
-        two_n = int(two_n)
-        if not (ok_u and ok_f and ok_m) or two_n > MAX_TABLE_ROWS:
+        grid = self._grids.get((dt, speed))
+        if grid is None:  # the unit and the magnet offsets on the half-step grid, once
+            u = gw.unit_length / half
+            m = np.asarray(self.offs, dtype=float) / half
+            ok = (abs(u - round(u)) < ALIGN_TOL and bool(np.all(np.abs(m - np.rint(m))
+                                                                < ALIGN_TOL)))
+            moff = np.ascontiguousarray(np.rint(m), dtype=np.int64)
+            grid = self._grids[(dt, speed)] = (ok and round(u) <= MAX_TABLE_ROWS, int(round(u)),
+                                               moff)
+        ok, two_n, moff = grid
+        h = x_front0 / half
+        if not ok or abs(h - round(h)) >= ALIGN_TOL:
             empty = np.zeros((1, self.n_modes))
             return ShapeTable(False, 0, np.zeros(self.offs.size, dtype=np.int64), 1, empty,
                               empty)
-        key = (two_n, gw.unit_length)
-        if self._table_key != key:
-            phi, dphi = gw.shapes(np.arange(two_n + 1) * (gw.unit_length / two_n))
-            # columns padded with zeros to a multiple of 4 (the vector kernel reads 4 modes at
-            # a time; the scalar core reads the first n_modes)
-            nmp = -(-self.n_modes // 4) * 4
-            tab = np.zeros((2, two_n + 1, nmp))
-            tab[0, :, :self.n_modes] = phi.T
-            tab[1, :, :self.n_modes] = dphi.T
-            self._table = (tab[0], tab[1])
-            self._table_key = key
-        return ShapeTable(True, int(h0), np.ascontiguousarray(moff, dtype=np.int64), two_n,
-                          *self._table)
+        h0 = round(h)
+        return ShapeTable(True, int(h0), moff, two_n, *_half_step_table(gw, two_n))
 
     def frozen_matrix(self, x_front: float, speed: float, convective: bool = True,
                       coupled: bool = True) -> np.ndarray:
