@@ -4,7 +4,8 @@ Usage::
 
     python bench/run.py [--quick]
 
-Runs ``core.py``, ``study.py``, ``scaling.py``, ``memory.py``, ``steady.py`` and ``setup.py``,
+Runs ``core.py``, ``kernels.py``, ``study.py``, ``scaling.py``, ``memory.py``, ``steady.py``
+and ``setup.py``,
 each in its own subprocess with this interpreter (``--quick`` passed through), their output
 shown as it comes, then a summary of exit codes and wall times. Exits non-zero if any of them fails.
 """
@@ -20,7 +21,8 @@ from pathlib import Path
 from _common import print_table
 
 HERE = Path(__file__).resolve().parent
-SCRIPTS = ("core.py", "study.py", "scaling.py", "memory.py", "steady.py", "setup.py")
+SCRIPTS = ("core.py", "kernels.py", "study.py", "scaling.py", "memory.py", "steady.py",
+           "setup.py")
 HEADER = ("benchmark", "exit code", "wall (s)", "status")
 
 
