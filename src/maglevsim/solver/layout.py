@@ -12,9 +12,10 @@ import math
 from numba import njit
 
 from . import _cache  # noqa: F401  (cache keyed on all kernel sources: before any @njit)
+from .hooks import shape_eval
 from .simd import VW, ld, st, vload, vload2x2, vstore, vunpackhi, vunpacklo
 
-__all__ = ["_ceil4", "_shape_eval",
+__all__ = ["_ceil4",
            "_shapes_direct", "_track_table", "_transpose", "_copy", "_lane_slots"]
 
 
@@ -24,29 +25,6 @@ def _ceil4(n):
 
 
 # ------------------------------------------------------------------ shapes
-@njit(cache=True, inline="always")
-def _shape_eval(xi, kind, lam, amp, slam, span, phi, dphi):
-    """Shapes and slopes of all modes at local position ``xi`` (m) of a unit."""
-    for n in range(lam.size):
-        if kind[n] == 0:
-            arg = lam[n] * xi / span
-            phi[n] = amp[n] * math.sin(arg)
-            dphi[n] = amp[n] * lam[n] / span * math.cos(arg)
-        else:
-            if xi > span:
-                s = (2.0 * span - xi) / span
-                sgn = -1.0
-            else:
-                s = xi / span
-                sgn = 1.0
-            la = lam[n]
-            den = 1.0 - math.exp(-2.0 * la)
-            a = math.exp(la * (s - 1.0))
-            b = math.exp(-la * (s + 1.0))
-            phi[n] = amp[n] * (math.sin(la * s) - slam[n] * (a - b) / den)
-            dphi[n] = sgn * amp[n] * la / span * (math.cos(la * s) - slam[n] * (a + b) / den)
-
-
 @njit(cache=True, inline="always")
 def _shapes_direct(x_stage, x_mid, offs, unit_len, n_slots, kind, lam, amp, slam, span, stage,
                    lanes, TP, TD, SL, RL):
@@ -66,7 +44,7 @@ def _shapes_direct(x_stage, x_mid, offs, unit_len, n_slots, kind, lam, amp, slam
         unit = math.floor(xm / unit_len)
         SL[m] = int(unit) % n_slots
         xi = (x_stage - offs[m]) - unit * unit_len
-        _shape_eval(xi, kind, lam, amp, slam, span, TP[row], TD[row])
+        shape_eval(xi, span, kind, lam, amp, slam, TP, TD, row)
 
 
 @njit(cache=True, inline="always")
