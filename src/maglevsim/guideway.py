@@ -33,7 +33,7 @@ from .params import DAMPING_MODELS, SPAN_TYPES
 
 __all__ = ["Guideway", "ModalBasis", "tan_tanh_roots", "SPAN_TYPES", "DAMPING_MODELS"]
 
-# mode kinds understood by the compiled kernels (solver/kernels.py)
+# mode kinds understood by the compiled kernels (solver/hooks.py shape_eval, solver/model.py)
 KIND_SINE = 0  # A sin(lam x / L) over the whole unit
 KIND_SYMMETRIC = 1  # two-span symmetric mode, mirrored about x = L
 
