@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field, replace
 
 from . import params
+from .errors import check_instance, check_keywords
 from .guideway import Guideway
 from .params import START_MODES
 from .vehicle import Vehicle
@@ -63,23 +64,51 @@ class SolverSettings:
 
 @dataclass(frozen=True)
 class Case:
-    """Everything that defines a run except the speed and the coupling scheme."""
+    """Everything that defines a run except the speed and the coupling scheme.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    guideway : Guideway
+    solver : SolverSettings, optional
+        Default: ``SolverSettings()``.
+    name : str
+        A label (presets: ``"cai-chen"``).
+
+    Raises
+    ------
+    ParameterError
+        For a field of the wrong type (``Case("abc", guideway)``); for a preset by name use
+        :func:`maglevsim.presets.get`.
+    """
 
     vehicle: Vehicle
     guideway: Guideway
     solver: SolverSettings = field(default_factory=SolverSettings)
     name: str = ""
 
+    def __post_init__(self) -> None:
+        hint = " (a preset by name: maglevsim.presets.get(name))"
+        check_instance("vehicle", self.vehicle, Vehicle, "a maglevsim.Vehicle"
+                       + (hint if isinstance(self.vehicle, str) else ""))
+        check_instance("guideway", self.guideway, Guideway, "a maglevsim.Guideway")
+        check_instance("solver", self.solver, SolverSettings, "a maglevsim.SolverSettings "
+                       "(SolverSettings(**settings) for a dict of settings)")
+        check_instance("name", self.name, str, "a string")
+
     def with_vehicle(self, **changes) -> Case:
         """Copy with vehicle fields changed."""
+        check_keywords("Vehicle", changes, params.VEHICLE)
         return replace(self, vehicle=replace(self.vehicle, **changes))
 
     def with_guideway(self, **changes) -> Case:
         """Copy with guideway fields changed."""
+        check_keywords("Guideway", changes, params.GUIDEWAY)
         return replace(self, guideway=replace(self.guideway, **changes))
 
     def with_solver(self, **changes) -> Case:
         """Copy with solver settings changed."""
+        check_keywords("SolverSettings", changes, params.SOLVER)
         return replace(self, solver=replace(self.solver, **changes))
 
     def to_dict(self) -> dict:

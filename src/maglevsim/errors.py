@@ -13,8 +13,9 @@ own words for ``allowed``; function arguments (a speed, a window length) call th
 from __future__ import annotations
 
 import math
+import numbers
 import os
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 
 import numpy as np
 
@@ -28,6 +29,12 @@ __all__ = [
     "check_choice",
     "check_int",
     "check_bool",
+    "check_instance",
+    "check_callable",
+    "check_keywords",
+    "check_numbers",
+    "check_path",
+    "brief",
     "interval_words",
     "choice_words",
     "Shown",
@@ -172,10 +179,14 @@ def _fmt(value: object) -> str:
 
 
 def _as_float(name: str, value: object, allowed: str | None) -> float:
-    """``float(value)`` if ``value`` is a finite number (not a bool, not a string)."""
+    """``float(value)`` if ``value`` is a finite real number.
+
+    Python and numpy real scalars (``numbers.Real``) are numbers; bools, strings (even
+    numeric ones: ``"45700"``), ``Decimal``, complex numbers and arrays are not.
+    """
     allowed = "a finite number" if allowed is None else allowed
-    if isinstance(value, (bool, np.bool_, str, bytes)):
-        raise ParameterError(name, value, allowed)
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ParameterError(name, brief(value), allowed)
     try:
         x = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
@@ -232,15 +243,15 @@ def check_range(
     ------
     ParameterError
     """
+    if allowed is None:  # the same words for a value of the wrong type and one out of range
+        allowed = " ".join(s for s in ("a finite number", interval_words(
+            lo, hi, lo_open=lo_open, hi_open=hi_open)) if s)
     x = _as_float(name, value, allowed)
     bad = (
         (lo is not None and (x < lo or (lo_open and x == lo)))
         or (hi is not None and (x > hi or (hi_open and x == hi)))
     )
     if bad:
-        if allowed is None:
-            allowed = "a finite number " + interval_words(lo, hi, lo_open=lo_open,
-                                                          hi_open=hi_open)
         raise ParameterError(name, value, allowed)
     return x
 
@@ -253,7 +264,7 @@ def check_int(name: str, value: object, lo: int = 1, hi: int | None = None, *,
     integral = isinstance(value, (int, np.integer)) or (
         isinstance(value, (float, np.floating)) and float(value).is_integer())
     if isinstance(value, (bool, np.bool_)) or not integral:
-        raise ParameterError(name, value, allowed)
+        raise ParameterError(name, brief(value), allowed)
     n = int(value)
     if n < lo or (hi is not None and n > hi):
         raise ParameterError(name, value, allowed)
@@ -264,7 +275,7 @@ def check_bool(name: str, value: object, *, allowed: str | None = None) -> bool:
     """Return ``value`` if it is a bool (numpy bools accepted), else raise."""
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
-    raise ParameterError(name, value, "true or false" if allowed is None else allowed)
+    raise ParameterError(name, brief(value), "true or false" if allowed is None else allowed)
 
 
 def choice_words(choices: Iterable[str]) -> str:
@@ -285,5 +296,94 @@ def check_choice(name: str, value: object, choices: Iterable[str], *,
         close = difflib.get_close_matches(value, choices, n=1)
         if close:
             hint = f" (did you mean {close[0]!r}?)"
-    raise ParameterError(name, value, (choice_words(choices) if allowed is None else allowed)
-                         + hint)
+    raise ParameterError(name, brief(value), (choice_words(choices) if allowed is None
+                                              else allowed) + hint)
+
+
+# ------------------------------------------------------------------ arguments of the API
+_PLAIN = (str, bytes, bool, int, float, complex, type(None), np.generic)
+
+
+def brief(value: object) -> object:
+    """``value`` itself if it is short and plain, else a :class:`Shown` of its type.
+
+    What an error message shows of a value: a number or a string as it is (``'45700'``), an
+    object by its type (``<Guideway>``, ``<function <lambda>>``), not its whole repr.
+    """
+    if isinstance(value, (*_PLAIN, numbers.Number, Shown)):
+        text = repr(value) if isinstance(value, (str, bytes)) else str(value)
+        return value if len(text) <= 80 else Shown(text[:77] + "...")
+    if isinstance(value, (list, tuple)) and len(value) <= 8 and all(
+            isinstance(v, _PLAIN) for v in value) and len(str(value)) <= 80:
+        return value
+    if callable(value) and hasattr(value, "__qualname__") and not isinstance(value, type):
+        return Shown(f"<function {value.__qualname__}>")
+    if isinstance(value, np.ndarray):
+        return Shown(f"<array of shape {value.shape}, dtype {value.dtype}>")
+    return Shown(f"<{type(value).__name__}>")
+
+
+def check_instance(name: str, value: object, cls: type | tuple[type, ...], allowed: str,
+                   *, optional: bool = False) -> object:
+    """Return ``value`` if it is an instance of ``cls`` (or ``None`` if ``optional``)."""
+    if (value is None and optional) or isinstance(value, cls):
+        return value
+    raise ParameterError(name, brief(value), allowed)
+
+
+def check_callable(name: str, value: object, allowed: str, *,
+                   optional: bool = True) -> Callable | None:
+    """Return ``value`` if it is callable (or ``None`` if ``optional``), else raise."""
+    if (value is None and optional) or callable(value):
+        return value  # type: ignore[return-value]
+    raise ParameterError(name, brief(value), allowed)
+
+
+def check_keywords(where: str, given: Iterable[str], known: Iterable[str]) -> None:
+    """Refuse the first keyword of ``given`` that is not in ``known`` (with a did-you-mean).
+
+    The error names the keyword; its value is shown as ``<unknown keyword>``.
+    """
+    import difflib
+
+    known = list(known)
+    for key in given:
+        if key not in known:
+            close = difflib.get_close_matches(str(key), known, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise ParameterError(str(key), Shown("<unknown keyword>"),
+                                 f"a keyword of {where}: {', '.join(known)}{hint}")
+
+
+def check_numbers(name: str, value: object, lo: float | None = None, hi: float | None = None,
+                  *, lo_open: bool = False, hi_open: bool = False, allowed: str,
+                  scalar: bool = False) -> list[float]:
+    """A non-empty list (tuple, 1-D array) of finite numbers in an interval, as floats.
+
+    Each element is checked as :func:`check_range` checks a number (no strings, no bools);
+    the error names the list (empty, not a list) or the element (``speed[2]``).
+    ``scalar=True`` also accepts one number (a list of one).
+    """
+    if isinstance(value, np.ndarray) and value.ndim <= 1:
+        items = value.reshape(-1).tolist()
+    elif scalar and isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)):
+        items = [value]
+    elif isinstance(value, (list, tuple, range)) or (
+            isinstance(value, Iterable) and not isinstance(value, (str, bytes, Mapping, set,
+                                                                   frozenset, np.ndarray))):
+        items = list(value)
+    else:
+        raise ParameterError(name, brief(value), allowed)
+    if not items:
+        raise ParameterError(name, brief(value), allowed)
+    for i, x in enumerate(items):
+        check_range(f"{name}[{i}]", x, lo, hi, lo_open=lo_open, hi_open=hi_open,
+                    allowed=allowed)
+    return [float(x) for x in items]
+
+
+def check_path(name: str, value: object, allowed: str) -> object:
+    """Return ``value`` if it is a ``str`` or ``os.PathLike`` (not empty), else raise."""
+    if isinstance(value, os.PathLike) or (isinstance(value, str) and value):
+        return value
+    raise ParameterError(name, brief(value), allowed)

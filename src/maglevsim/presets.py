@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from . import params
 from .case import Case, SolverSettings
-from .errors import check_choice
+from .errors import check_bool, check_choice, check_keywords
 from .guideway import Guideway
 from .vehicle import Vehicle
 
@@ -76,6 +76,7 @@ def cai_chen(n_cars: int = 1, n_magnets: int = 1, guideway: str = "single", *,
     n_cars = params.PRESET_OPTIONS["n_cars"].check(n_cars)
     n_magnets = params.PRESET_OPTIONS["n_magnets"].check(n_magnets)
     params.PRESET_OPTIONS["guideway"].check(guideway)
+    corrected = check_bool("corrected", corrected)
     t = dict(TABLE1)
     if corrected:
         t.update(CORRECTIONS)
@@ -93,7 +94,8 @@ def cai_chen(n_cars: int = 1, n_magnets: int = 1, guideway: str = "single", *,
                   bending_stiffness=t["bending_stiffness"], mass_per_length=t["mass_per_length"],
                   n_modes=n_modes, damping_ratio=damping_ratio, damping_model=damping_model)
     name = "cai-chen-corrected" if corrected else "cai-chen"
-    return Case(vehicle=vehicle, guideway=gw, solver=solver or SolverSettings(), name=name)
+    solver = SolverSettings() if solver is None else solver
+    return Case(vehicle=vehicle, guideway=gw, solver=solver, name=name)
 
 
 def cai_chen_corrected(n_cars: int = 1, n_magnets: int = 1, guideway: str = "single",
@@ -103,12 +105,32 @@ def cai_chen_corrected(n_cars: int = 1, n_magnets: int = 1, guideway: str = "sin
     As printed, k_p gives a primary damping ratio of 4.5 and a 0.6 Hz magnet mode, and k_s
     metres of static sag. This is an inference, not the paper's value (DESIGN.md section 2).
     """
+    check_keywords("cai_chen_corrected", kwargs, _keywords(cai_chen_corrected))
     return cai_chen(n_cars, n_magnets, guideway, corrected=True, **kwargs)
+
+
+def _keywords(fn) -> list[str]:
+    """The keyword arguments a preset function takes."""
+    import inspect
+
+    if fn is cai_chen_corrected:
+        return [k for k in _keywords(cai_chen) if k != "corrected"]
+    return [k for k, p in inspect.signature(fn).parameters.items()
+            if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
 
 
 PRESETS = {"cai-chen": cai_chen, "cai-chen-corrected": cai_chen_corrected}
 
 
 def get(name: str, **kwargs) -> Case:
-    """The preset called ``name`` (see :data:`PRESETS`) with keyword arguments passed on."""
-    return PRESETS[check_choice("preset", name, PRESETS)](**kwargs)
+    """The preset called ``name`` (see :data:`PRESETS`) with keyword arguments passed on.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown preset, an unknown keyword (with a did-you-mean) or a value not
+        allowed.
+    """
+    fn = PRESETS[check_choice("preset", name, PRESETS)]
+    check_keywords(name, kwargs, _keywords(fn))
+    return fn(**kwargs)

@@ -4,12 +4,15 @@ conversion to xarray and files lives in :mod:`maglevsim.io` (imported only when 
 
 from __future__ import annotations
 
+import os
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import schema
 from .case import Case
+from .errors import ParameterError, brief, check_nonnegative, check_numbers
 from .vehicle import GRAVITY
 
 __all__ = ["Result", "SolverInfo", "run_message"]
@@ -191,7 +194,9 @@ class Result:
     def deflection(self, xi: float | np.ndarray) -> np.ndarray:
         """Deflection of the reported unit at ``xi = x / L`` over ``unit_time``, m, (n_x, n_u)."""
         gw = self.case.guideway
-        return gw.deflection(self.unit_modal, np.atleast_1d(xi) * gw.span_length)
+        xs = check_numbers("xi", xi, scalar=True, allowed="a finite number or a list of them "
+                           "(x / L)")
+        return gw.deflection(self.unit_modal, np.array(xs) * gw.span_length)
 
     def summary(self) -> dict:
         """Scalar metrics (SI; accelerations also in g) as a JSON-able dict.
@@ -254,6 +259,8 @@ class Result:
         acceleration : ndarray, (n_cars, n)
             m/s^2.
         """
+        duration = check_nonnegative("duration", duration,
+                                     allowed="a finite number >= 0 (s)")
         n = self.steps_per_unit
         period = self.car_acceleration[:, -n:]
         reps = max(1, int(np.ceil(duration / (n * self.dt) - 1e-9)))
@@ -271,6 +278,15 @@ class Result:
         """
         from . import comfort
 
+        if criteria is not None:
+            allowed = "None or a list of criterion names or paths (['iso2631-comfort'])"
+            if isinstance(criteria, (str, bytes, os.PathLike)) or not isinstance(
+                    criteria, Iterable):
+                raise ParameterError("criteria", brief(criteria), allowed)
+            criteria = list(criteria)
+            for i, c in enumerate(criteria):
+                if not isinstance(c, (str, os.PathLike)):
+                    raise ParameterError(f"criteria[{i}]", brief(c), allowed)
         t, acc = self.periodic_car_acceleration(duration)
         return comfort.comfort_summary(t, acc, criteria=criteria, window="boxcar")
 

@@ -7,11 +7,18 @@ from collections.abc import Callable
 import numpy as np
 
 from .case import Case
-from .errors import ParameterError, check_positive
+from .errors import ParameterError, check_callable, check_instance, check_positive
 from .results import Result, SolverInfo, run_message
 from .solver import System, choose_step, get_scheme, run_steady, slots_needed
 
-__all__ = ["simulate", "resolve_speed"]
+__all__ = ["simulate", "resolve_speed", "check_case"]
+
+
+def check_case(case: object) -> Case:
+    """``case`` if it is a :class:`Case`, else a :class:`ParameterError` naming ``case``."""
+    hint = (" (a preset by name: maglevsim.presets.get(" + repr(case) + "))"
+            if isinstance(case, str) else "")
+    return check_instance("case", case, Case, "a maglevsim.Case" + hint)  # type: ignore
 
 
 def resolve_speed(case: Case, speed: float | None, speed_ratio: float | None) -> float:
@@ -47,6 +54,11 @@ def simulate(case: Case, speed: float | None = None, *, speed_ratio: float | Non
     Result
         The passage of one unit in steady state (or the last one, with ``steady_state=False``).
 
+    Raises
+    ------
+    ParameterError
+        For an argument of the wrong type or out of range, before anything runs.
+
     Examples
     --------
     >>> import maglevsim as ms
@@ -55,8 +67,11 @@ def simulate(case: Case, speed: float | None = None, *, speed_ratio: float | Non
     >>> round(res.deflection_ratio[0.5], 2)
     1.37
     """
+    check_case(case)
     v = resolve_speed(case, speed, speed_ratio)
     scheme = get_scheme(coupling)
+    check_callable("progress", progress, "a function progress(units_done, max_units, change), "
+                   "or None")
     settings = case.solver
     if dt is not None:
         check_positive("dt", dt)

@@ -52,10 +52,19 @@ import numpy as np
 
 from . import schema
 from .case import Case
-from .errors import ParameterError, check_choice, check_int, check_positive
+from .errors import (
+    ParameterError,
+    brief,
+    check_callable,
+    check_choice,
+    check_int,
+    check_numbers,
+    check_path,
+    check_range,
+)
 from .files import atomic_write
 from .results import Result
-from .simulate import simulate
+from .simulate import check_case, simulate
 from .solver import get_scheme
 from .vehicle import GRAVITY
 
@@ -212,6 +221,10 @@ class SweepResult:
             For an unknown ``name`` (naming the allowed ones), an ``xi`` that is not an
             observation point, or an extra metric that is not 1-D.
         """
+        if not isinstance(name, str):
+            check_choice("metric", name, [*METRICS, *self.extra])
+        if xi is not None:
+            check_range("xi", xi)
         if name in self.extra and name not in METRICS:
             arr = np.asarray(self.extra[name])
             if arr.ndim != 1:
@@ -425,23 +438,39 @@ def _checkpoint_dir(checkpoint: str | os.PathLike) -> Path:
 # ---------------------------------------------------------------------------------- sweep
 def _speeds(case: Case, speed: Any, speed_ratio: Any) -> np.ndarray:
     if (speed is None) == (speed_ratio is None):
-        raise ParameterError("speed", speed,
+        raise ParameterError("speed", brief(speed),
                              "exactly one of speed (m/s) or speed_ratio (v/v_c), as a list")
     name, given = ("speed", speed) if speed is not None else ("speed_ratio", speed_ratio)
-    if isinstance(given, str):
-        raise ParameterError(name, given, "a list or array of numbers")
-    try:
-        arr = np.atleast_1d(np.asarray(given, dtype=float))
-    except (TypeError, ValueError):
-        raise ParameterError(name, given, "a list or array of numbers") from None
-    if arr.ndim != 1 or arr.size == 0:
-        raise ParameterError(name, given, "a non-empty one-dimensional list of numbers")
-    for x in arr:
-        check_positive(name, float(x))
+    units = "m/s" if speed is not None else "v/v_c"
+    arr = np.array(check_numbers(name, given, 0.0, lo_open=True, scalar=True,
+                                 allowed=f"a non-empty list of finite numbers > 0 ({units})"),
+                   dtype=float)
     if speed_ratio is not None:
         v_c = case.guideway.critical_speed
         return np.array([float(r) * v_c for r in arr])  # as simulate(speed_ratio=r) does
-    return arr.copy()
+    return arr
+
+
+def _check_metrics(metrics: Any, workers: int, scheduler: str) -> None:
+    """A ``metrics`` function that can reach the worker processes (checked before any run)."""
+    check_callable("metrics", metrics, "a function result -> dict, or None")
+    if metrics is None or scheduler != "processes" or workers == 1:
+        return
+    import pickle
+    import sys
+
+    allowed = ("a module-level function when workers > 1 (it is sent to the worker "
+               "processes by reference), or workers=1")
+    try:
+        pickle.dumps(metrics)
+    except Exception:
+        raise ParameterError("metrics", brief(metrics), allowed) from None
+    main = sys.modules.get("__main__")
+    if getattr(metrics, "__module__", None) == "__main__" and not getattr(main, "__file__",
+                                                                            None):
+        # defined interactively: spawned workers cannot import it
+        raise ParameterError("metrics", brief(metrics), allowed + " (a function defined in "
+                             "an interactive session is not importable by the workers)")
 
 
 def _assemble(case: Case, coupling: str, speeds: np.ndarray, points: list[dict]) -> SweepResult:
@@ -570,17 +599,20 @@ def sweep(case: Case, speed: Sequence[float] | np.ndarray | None = None, *,
         For a bad speed list, coupling, scheduler, worker count, address or checkpoint
         directory, before anything runs; and as raised by :func:`maglevsim.simulate`.
     """
+    check_case(case)
     speeds = _speeds(case, speed, speed_ratio)
     get_scheme(coupling)
     scheduler = check_choice("scheduler", scheduler, SCHEDULERS)
     workers = check_int("workers", workers, 1, 4096)
+    check_callable("progress", progress, "a function progress(done, total), or None")
+    if checkpoint is not None:
+        check_path("checkpoint", checkpoint, "a directory path (str or path-like), or None")
     if scheduler == "dask" and workers != 1:
         raise ParameterError("workers", workers, "1 with scheduler='dask' (the Dask cluster "
                              "sets the parallelism)")
     if scheduler == "processes" and address is not None:
         raise ParameterError("address", str(address), "None unless scheduler='dask'")
-    if metrics is not None and not callable(metrics):
-        raise ParameterError("metrics", repr(metrics), "a function result -> dict, or None")
+    _check_metrics(metrics, workers, scheduler)
     directory = _checkpoint_dir(checkpoint) if checkpoint is not None else None
 
     keys = [point_key(case, coupling, float(v), metrics) for v in speeds]

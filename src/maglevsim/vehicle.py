@@ -59,8 +59,9 @@ class Vehicle:
     intercar_stiffness, intercar_damping : float
         k_v (N/m) and c_v (N s/m) between adjacent cars (centres in heave-only, ends with pitch).
     magnet_positions : tuple of float, optional
-        Distance of each magnet's centre behind its car's front, m, each in ``[0, car_length]``.
-        Default: spread evenly, ``(j - 1/2) l / N``.
+        Distance of each magnet's centre behind its car's front, m, each in ``[0, car_length]``,
+        no two equal (two magnets cannot share a point). Default: spread evenly,
+        ``(j - 1/2) l / N``.
     pitch : bool
         Add the pitch of each car body (not in the paper's equations). Default False.
     pitch_inertia : float, optional
@@ -101,6 +102,10 @@ class Vehicle:
                 if p < 0.0 or p > self.car_length:
                     raise ParameterError("magnet_positions", list(pos),
                                          f"positions in [0, car_length={self.car_length:g}] m")
+            if len(set(pos)) != len(pos):
+                raise ParameterError("magnet_positions", list(pos),
+                                     "distinct positions, one per magnet (two magnets cannot "
+                                     "share a point)")
         object.__setattr__(self, "_positions", pos)
 
     # ------------------------------------------------------------------ layout
