@@ -360,9 +360,10 @@ def check_numbers(name: str, value: object, lo: float | None = None, hi: float |
                   scalar: bool = False) -> list[float]:
     """A non-empty list (tuple, 1-D array) of finite numbers in an interval, as floats.
 
-    Each element is checked as :func:`check_range` checks a number (no strings, no bools);
-    the error names the list (empty, not a list) or the element (``speed[2]``).
-    ``scalar=True`` also accepts one number (a list of one).
+    Each element is checked as :func:`check_range` checks a number (no strings, no bools).
+    The error names the list (so that it can be renamed: ``speed`` -> ``--speed``) and shows
+    the list or the offending element (``speed=nan``). ``scalar=True`` also accepts one
+    number (a list of one).
     """
     if isinstance(value, np.ndarray) and value.ndim <= 1:
         items = value.reshape(-1).tolist()
@@ -376,9 +377,8 @@ def check_numbers(name: str, value: object, lo: float | None = None, hi: float |
         raise ParameterError(name, brief(value), allowed)
     if not items:
         raise ParameterError(name, brief(value), allowed)
-    for i, x in enumerate(items):
-        check_range(f"{name}[{i}]", x, lo, hi, lo_open=lo_open, hi_open=hi_open,
-                    allowed=allowed)
+    for x in items:
+        check_range(name, x, lo, hi, lo_open=lo_open, hi_open=hi_open, allowed=allowed)
     return [float(x) for x in items]
 
 

@@ -443,7 +443,8 @@ def _speeds(case: Case, speed: Any, speed_ratio: Any) -> np.ndarray:
     name, given = ("speed", speed) if speed is not None else ("speed_ratio", speed_ratio)
     units = "m/s" if speed is not None else "v/v_c"
     arr = np.array(check_numbers(name, given, 0.0, lo_open=True, scalar=True,
-                                 allowed=f"a non-empty list of finite numbers > 0 ({units})"),
+                                 allowed="a list or array of numbers: non-empty, one-dimensional, "
+                                 f"each finite and > 0 ({units})"),
                    dtype=float)
     if speed_ratio is not None:
         v_c = case.guideway.critical_speed
