@@ -386,6 +386,10 @@ def load_case(path: str | os.PathLike) -> Case:
     except tomllib.TOMLDecodeError as exc:
         msg = " ".join(str(exc).split())
         raise ParameterError("case file", str(p), f"valid TOML ({msg})") from None
+    except RecursionError:  # tomllib parses nested arrays and inline tables recursively
+        raise ParameterError("case file", str(p), "a case file without arrays or inline "
+                             "tables nested thousands of levels deep (a case file nests at "
+                             "most 3)") from None
     try:
         return case_from_dict(doc)
     except ParameterError as exc:

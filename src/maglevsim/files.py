@@ -12,6 +12,16 @@ from typing import IO
 __all__ = ["atomic_write", "atomic_path"]
 
 
+def _named(exc: OSError, path: Path) -> OSError:
+    """``exc`` as an OSError of the same kind (errno) naming ``path``, not the temporary file
+    (a failed ``write`` or ``fsync`` names no file at all)."""
+    if exc.filename == str(path) and exc.filename2 is None:
+        return exc
+    if exc.errno is None:
+        return OSError(None, str(exc), str(path))
+    return OSError(exc.errno, exc.strerror, str(path))
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
@@ -24,20 +34,26 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
 
     For writers that want a file name (netCDF, figures). ``os.replace`` is atomic on POSIX, so
     readers see either the old file or the whole new one; on any error the temporary file is
-    removed and ``path`` is untouched.
+    removed and ``path`` is untouched. An :class:`OSError` (disk full, no permission) is
+    raised as an OSError of the same errno whose ``filename`` is ``path``.
     """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        raise _named(exc, path) from exc
     os.close(fd)
     try:
         yield Path(tmp)
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
-        except FileNotFoundError:
+        except OSError:
             pass
+        if isinstance(exc, OSError):
+            raise _named(exc, path) from exc
         raise
 
 

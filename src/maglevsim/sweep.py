@@ -41,6 +41,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import sys
 import tempfile
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -464,13 +465,63 @@ def _assemble(case: Case, coupling: str, speeds: np.ndarray, points: list[dict])
 
 _POOL: dict[str, Any] = {}
 
+#: seconds a worker that does not stop on SIGTERM gets before SIGKILL, when a pool is torn down
+_TERMINATE_GRACE = 0.5
 
-def _worker_init() -> None:
-    """Process-pool worker initializer: one BLAS/OpenMP thread per worker process.
+#: seconds between a worker's checks that the process that started it is still alive
+_PARENT_POLL = 0.5
 
-    K workers on K cores already fill the machine; threaded BLAS inside each (the set-up's
-    eigenvalue solves, the steady-state least squares) would only oversubscribe it.
+
+def _watch_parent(parent: int, deathsig: bool) -> None:
+    """End this worker when ``parent`` (the sweeping process) dies, even by SIGKILL.
+
+    A daemon thread polls :func:`os.getppid` (a dead parent's children are re-parented); it
+    runs between the compiled kernel's calls. With ``deathsig`` (Linux; the worker was started
+    by the parent's main thread) the kernel also sends SIGKILL at once (``PR_SET_PDEATHSIG``,
+    which fires when the *thread* that started the worker ends, hence the main thread only).
     """
+    import signal
+    import threading
+    import time
+
+    if deathsig and sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError, ValueError):  # pragma: no cover
+            pass
+    if os.getppid() != parent:  # it died before the line above
+        os._exit(1)
+
+    def poll() -> None:
+        while os.getppid() == parent:
+            time.sleep(_PARENT_POLL)
+        os._exit(1)
+
+    threading.Thread(target=poll, name="maglevsim-parent-watch", daemon=True).start()
+
+
+def _worker_init(parent: int | None = None, deathsig: bool = False) -> None:
+    """Process-pool worker initializer.
+
+    * Ctrl-C is the sweeping process's to handle: the terminal sends SIGINT to the whole
+      process group, and a worker that raised KeyboardInterrupt would print a traceback (or
+      carry on with the next point). Workers ignore it; the pool's owner ends them
+      (:func:`_shutdown_pool`). They are started with SIGINT blocked (:func:`_pool`), so even
+      one that arrives while a worker imports maglevsim is not seen.
+    * A worker exits when the process that started it dies (:func:`_watch_parent`).
+    * One BLAS/OpenMP thread per worker process: K workers on K cores already fill the
+      machine; threaded BLAS inside each (the set-up's eigenvalue solves, the steady-state
+      least squares) would only oversubscribe it.
+    """
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    if parent is not None:
+        _watch_parent(parent, deathsig)
     import numpy  # noqa: F401  (loads BLAS first, so that threadpoolctl finds it)
     from threadpoolctl import threadpool_limits
 
@@ -483,28 +534,73 @@ def _pool(workers: int):
     Starting spawned workers costs about a second each time (they import maglevsim and load
     numba's cache), so consecutive sweeps share one pool; it is shut down at exit.
     """
+    import threading
+
+    main = threading.current_thread() is threading.main_thread()
     ex = _POOL.get("executor")
-    if ex is not None and _POOL.get("workers") == workers:
-        return ex
+    if ex is not None and _POOL.get("workers") == workers and _POOL.get("main") == main:
+        return ex  # (a pool of the main thread starts its workers there only: see _watch_parent)
     _shutdown_pool()
     import atexit
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
     ex = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                             initializer=_worker_init)
-    _POOL.update(executor=ex, workers=workers)
+                             initializer=_worker_init, initargs=(os.getpid(), main))
+    _POOL.update(executor=ex, workers=workers, main=main)
     if not _POOL.get("atexit"):
         atexit.register(_shutdown_pool)
         _POOL["atexit"] = True
     return ex
 
 
-def _shutdown_pool() -> None:
+def _submit_all(ex, payloads: dict[str, tuple]) -> dict:
+    """Submit every payload; the workers this starts inherit a blocked SIGINT.
+
+    The executor starts a worker per submission (up to its size) in this thread, so SIGINT is
+    blocked here meanwhile; a Ctrl-C in that time is delivered when it is unblocked.
+    """
+    import signal
+
+    mask = hasattr(signal, "pthread_sigmask")
+    if mask:
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        return {ex.submit(_run_point, p): key for key, p in payloads.items()}
+    finally:
+        if mask:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def _shutdown_pool(*, terminate: bool = False) -> None:
+    """Shut the kept pool down; ``terminate=True`` (an error or Ctrl-C) ends its workers now
+    instead of letting them finish the points they run: SIGTERM, then SIGKILL after
+    :data:`_TERMINATE_GRACE` seconds."""
+    import time
+
     ex = _POOL.pop("executor", None)
     _POOL.pop("workers", None)
-    if ex is not None:
-        ex.shutdown(wait=False, cancel_futures=True)
+    _POOL.pop("main", None)
+    if ex is None:
+        return
+    procs = list((getattr(ex, "_processes", None) or {}).values())
+    ex.shutdown(wait=False, cancel_futures=True)
+    if not terminate:
+        return
+    for proc in procs:
+        try:
+            proc.terminate()
+        except (OSError, ValueError, AttributeError):  # already gone or closed
+            pass
+    deadline = time.monotonic() + _TERMINATE_GRACE
+    for proc in procs:
+        try:
+            proc.join(max(0.0, deadline - time.monotonic()))
+            if proc.is_alive():
+                proc.kill()
+                proc.join(1.0)
+        except (OSError, ValueError, AttributeError):  # pragma: no cover
+            pass
 
 
 def _dask_client(address: Any):
@@ -622,14 +718,20 @@ def sweep(case: Case, speed: Sequence[float] | np.ndarray | None = None, *,
         from concurrent.futures import as_completed
 
         ex = _pool(workers)
-        futures = {ex.submit(_run_point, p): key for key, p in payloads.items()}
+        futures: dict = {}
         try:
+            futures = _submit_all(ex, payloads)
             for fut in as_completed(futures):
                 finish(futures[fut], fut.result())
         except BaseException:
-            for fut in futures:
-                fut.cancel()
-            _shutdown_pool()  # a failed or interrupted pool is not reused
+            _shutdown_pool(terminate=True)  # a failed or interrupted pool is not reused
+            try:
+                for fut, key in futures.items():  # keep the points that finished meanwhile
+                    if (key not in found and fut.done() and not fut.cancelled()
+                            and fut.exception() is None):
+                        finish(key, fut.result())
+            except Exception:  # pragma: no cover - the first error is the one to report
+                pass
             raise
     else:
         for key, p in payloads.items():

@@ -2,14 +2,16 @@
 
 Every user mistake (a value out of range, an unknown key in a case file, an unknown option or
 choice, an unreadable case file, an unwritable output) ends in one line ``error: <message>`` on
-stderr and exit code 2, without a traceback; a simulation that diverges exits with code 1
-(:class:`Group`). A :class:`~maglevsim.errors.ParameterError` raised by the library names the
-library's parameter (``n_modes``); the commands rename it after the option that set it in one
-call, ``exc.renamed(option_names(given))`` (``--modes``).
+stderr and exit code 2, without a traceback; a simulation that diverges and a write that fails
+(disk full, ``> /dev/full``: the line names the file or "standard output") exit with code 1,
+Ctrl-C with 130 (:class:`Group`). A :class:`~maglevsim.errors.ParameterError` raised by the
+library names the library's parameter (``n_modes``); the commands rename it after the option
+that set it in one call, ``exc.renamed(option_names(given))`` (``--modes``).
 """
 
 from __future__ import annotations
 
+import errno
 import os
 import sys
 import tempfile
@@ -25,9 +27,9 @@ from ..errors import MaglevsimError, ParameterError, SimulationDiverged
 from ..files import atomic_write
 from ..solver import SCHEMES
 
-__all__ = ["Group", "error", "warn", "OPTION_NAMES", "option_names", "load_cli_case",
-           "check_case_source", "case_options", "coupling_option", "write_file", "out_error",
-           "prepare_out", "writable_file", "save_figure", "fmt"]
+__all__ = ["Group", "Interrupted", "WriteError", "error", "warn", "OPTION_NAMES", "option_names",
+           "load_cli_case", "check_case_source", "case_options", "coupling_option", "write_file",
+           "out_error", "prepare_out", "writable_file", "save_figure", "fmt"]
 
 #: library parameter names -> the options that set them
 OPTION_NAMES = {
@@ -55,10 +57,75 @@ def warn(message: str) -> None:
     click.echo("warning: " + " ".join(str(message).split()), err=True)
 
 
+class Interrupted(click.ClickException):
+    """Ctrl-C: ``error: interrupted ...``, exit code 130 (128 + SIGINT)."""
+
+    exit_code = 130
+
+
+class WriteError(click.ClickException):
+    """An output could not be written (``path`` None: standard output); exit code 1."""
+
+    exit_code = 1
+
+    def __init__(self, path: str | os.PathLike | None, exc: OSError) -> None:
+        what = "standard output" if path is None else str(path)
+        super().__init__(f"cannot write {what} ({exc.strerror or exc})")
+        self.path = path
+
+
+#: the errors of a write whose file cannot take the data (the output, not the program, is wrong)
+_WRITE_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EIO, errno.EPIPE, errno.EROFS,
+                 errno.EBADF}
+
+
+def _silence_stdout() -> None:
+    """Point file descriptor 1 at /dev/null, so that the interpreter's last flush of what is
+    still buffered succeeds (no "Exception ignored ... BrokenPipeError" at exit)."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):  # pragma: no cover - stdout closed/replaced
+        pass
+
+
+def _stdout_fails() -> bool:
+    """Whether standard output cannot be written (flushing what it holds raises)."""
+    try:
+        sys.stdout.flush()
+    except (OSError, ValueError):
+        return True
+    return False
+
+
+def _os_error(exc: OSError) -> None:
+    """An OSError that reached the top: a failing output (one line, exit 1) or a bug."""
+    # a write to a file names it (files.atomic_write); what names nothing is standard output
+    if exc.filename is None and (exc.errno in _WRITE_ERRNOS or _stdout_fails()):
+        _silence_stdout()
+        if isinstance(exc, BrokenPipeError):  # `maglevsim run --json | head -c1`: quietly
+            sys.stderr = open(os.devnull, "w")
+            sys.exit(1)
+        error(str(WriteError(None, exc).message), 1)
+    if exc.filename is not None:  # an environment error, not a bug: no traceback
+        if exc.errno in _WRITE_ERRNOS:
+            error(str(WriteError(exc.filename, exc).message), 1)
+        error(f"{exc.filename}: {exc.strerror or exc}", 1)
+    raise exc
+
+
 class Group(click.Group):
     """A group whose every failure is one ``error:`` line: click's usage errors (exit 2, with
-    a pointer to ``--help``), :class:`ParameterError` (exit 2) and other maglevsim errors such
-    as :class:`SimulationDiverged` (exit 1)."""
+    a pointer to ``--help``), :class:`ParameterError` (exit 2), other maglevsim errors such
+    as :class:`SimulationDiverged` (exit 1), a failing write of an output file or of standard
+    output (:class:`WriteError`, exit 1) and Ctrl-C (:class:`Interrupted`, exit 130)."""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except KeyboardInterrupt:  # before click turns it into Abort (and an empty line)
+            raise Interrupted("interrupted") from None
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True,
              **extra):
@@ -66,6 +133,7 @@ class Group(click.Group):
             return super().main(args, prog_name, complete_var, False, **extra)
         try:
             rv = super().main(args, prog_name, complete_var, False, **extra)
+            sys.stdout.flush()  # a full disk shows here (output to a file is block-buffered)
         except click.exceptions.NoArgsIsHelpError as exc:
             exc.show()
             sys.exit(exc.exit_code)
@@ -75,17 +143,20 @@ class Group(click.Group):
             if isinstance(exc, click.UsageError) and ctx is not None:
                 hint = f" (see '{ctx.command_path} --help')"
             error(exc.format_message() + hint, exc.exit_code)
-        except click.Abort:
+        except click.Abort as exc:
+            if isinstance(exc.__context__, KeyboardInterrupt):
+                error("interrupted", 130)
             error("aborted", 1)
+        except KeyboardInterrupt:
+            error("interrupted", 130)
         except ParameterError as exc:
             error(str(exc), 2)
         except SimulationDiverged as exc:
             error(f"simulation diverged: {exc}", 1)
         except MaglevsimError as exc:  # pragma: no cover - no other kinds are raised yet
             error(str(exc), 1)
-        except BrokenPipeError:  # pragma: no cover - e.g. `maglevsim run --json | head -c1`
-            sys.stderr = open(os.devnull, "w")
-            sys.exit(1)
+        except OSError as exc:
+            _os_error(exc)
         sys.exit(rv if isinstance(rv, int) else 0)
 
 
@@ -182,8 +253,17 @@ def case_options(f: Callable) -> Callable:
 
 # ---------------------------------------------------------------------------------- files
 def write_file(path: Path, write: Callable[[IO[bytes]], None]) -> None:
-    """Write ``path`` through a temporary file in the same directory (:func:`atomic_write`)."""
-    atomic_write(path, write)
+    """Write ``path`` through a temporary file in the same directory (:func:`atomic_write`).
+
+    Raises
+    ------
+    WriteError
+        Naming ``path``, when it cannot be written (disk full, no permission).
+    """
+    try:
+        atomic_write(path, write)
+    except OSError as exc:
+        raise WriteError(path, exc) from None
 
 
 def out_error(option: str, out: Path, exc: OSError) -> ParameterError:
@@ -222,9 +302,6 @@ def save_figure(ax, out: Path, option: str) -> None:
     fig = ax.figure
     try:
         write_file(out, lambda f: fig.savefig(f, format="png", dpi=120))
-    except OSError as exc:
-        raise ParameterError(option, str(out),
-                             f"a writable file ({exc.strerror or exc})") from None
     finally:
         import matplotlib.pyplot as plt
 

@@ -17,6 +17,8 @@ import numpy as np
 from ..errors import MISSING, ParameterError
 from ..sweep import sweep as run_sweep
 from .common import (
+    Interrupted,
+    WriteError,
     case_options,
     check_case_source,
     coupling_option,
@@ -211,11 +213,24 @@ def sweep_command(case_file: Path | None, preset: str | None, n_cars: int | None
     if plot_path is not None:
         writable_file("--plot", plot_path)
     speeds = {"speed_ratio": values} if ratio_range is not None else {"speed": values}
+    done = [0]  # speeds finished (found in the checkpoint or computed)
     try:
-        with _sweep_progress(sys.stderr.isatty()) as callback:
+        with _sweep_progress(sys.stderr.isatty()) as bar:
+            def progress(n: int, total: int) -> None:
+                done[0] = n
+                if bar is not None:
+                    bar(n, total)
+
             sw = run_sweep(case, **speeds, coupling=coupling, workers=workers,
                            scheduler="dask" if dask_address is not None else "processes",
-                           address=dask_address, checkpoint=checkpoint, progress=callback)
+                           address=dask_address, checkpoint=checkpoint, progress=progress)
+    except KeyboardInterrupt:
+        # the pool is shut down and every finished point is in the checkpoint directory
+        kept = ""
+        if checkpoint is not None:
+            kept = (f"; {done[0]} of {len(values)} speeds are kept in {checkpoint} (rerun the "
+                    "same command to resume)")
+        raise Interrupted("interrupted" + kept) from None
     except ParameterError as exc:
         # the sweep's own arguments are always named after their options
         names = {**option_names(given), **SWEEP_OPTIONS}
@@ -228,8 +243,7 @@ def sweep_command(case_file: Path | None, preset: str | None, n_cars: int | None
     try:
         save(sw, out)
     except OSError as exc:
-        raise ParameterError("--out", str(out), f"a writable file ({exc.strerror or exc})") \
-            from None
+        raise WriteError(out, exc) from None
     if plot_path is not None:
         try:
             from ..plotting import plot_sweep
