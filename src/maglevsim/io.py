@@ -26,6 +26,14 @@ to a file and ``maglevsim run`` / ``maglevsim sweep`` re-run it) and ``maglevsim
 read back bit for bit. Files of layout 1 (maglevsim_format = 1, before the names of
 :data:`~maglevsim.schema.FORMAT1_NAMES` changed) still load.
 
+Reading checks the content against the schema tables before anything is built
+(:func:`check_dataset`): every field's attribute or variable is there, with the field's
+dimensions and type; floats are finite (except :data:`NONFINITE_OK`); the lengths of the
+dimensions agree with the case in ``case_toml`` and with each other; ``maglevsim_format`` is
+an integer. A file that fails raises :class:`ResultFileError` (a
+:class:`~maglevsim.errors.ParameterError`) naming the file and what is wrong. A field added to
+a table is checked without further code.
+
 Examples
 --------
 >>> import maglevsim as ms, numpy as np
@@ -40,8 +48,10 @@ True
 from __future__ import annotations
 
 import json
+import math
 import os
 import tomllib
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -50,19 +60,29 @@ import xarray as xr
 
 from . import __version__, schema
 from .config import case_from_dict, case_to_toml
-from .errors import ParameterError
+from .errors import MISSING, ParameterError, Shown
 from .files import atomic_path
 from .results import Result, SolverInfo, run_message
 from .sweep import SweepResult
 
 __all__ = ["save", "load", "to_xarray", "from_xarray", "result_to_xarray", "result_from_xarray",
-           "sweep_to_xarray", "sweep_from_xarray", "FORMAT", "ENGINE"]
+           "sweep_to_xarray", "sweep_from_xarray", "check_dataset", "ResultFileError", "FORMAT",
+           "ENGINE", "NONFINITE_OK"]
 
 #: layout version written to ``maglevsim_format``; files of a newer layout are refused
 FORMAT = 2
 
 #: the netCDF engine (needs h5py)
 ENGINE = "h5netcdf"
+
+#: float fields that may hold NaN or inf in a file written by maglevsim (``inf``: no step
+#: restricts the stability; ``NaN``: unknown in a layout-1 file); every other float is finite
+NONFINITE_OK = frozenset({"stability_limit"})
+
+
+class ResultFileError(ParameterError):
+    """A result file (or dataset) whose content is not what maglevsim writes: a missing
+    variable or attribute, a wrong type, NaN, dimensions that do not agree."""
 
 
 def _var(dims: tuple[str, ...], data: Any, units: str, long_name: str) -> xr.Variable:
@@ -109,11 +129,13 @@ def _common_attrs(kind: str, case) -> dict[str, Any]:
 
 
 def _case(ds: xr.Dataset):
+    text = ds.attrs.get("case_toml", MISSING)
+    if not isinstance(text, str):
+        raise ResultFileError("case_toml", _shown(text), "the TOML case file of the run")
     try:
-        text = str(ds.attrs["case_toml"])
         return case_from_dict(tomllib.loads(text))
-    except (KeyError, tomllib.TOMLDecodeError) as exc:
-        raise ParameterError("case_toml", _short(ds.attrs.get("case_toml")),
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError("case_toml", _short(text),
                              f"the TOML case file of the run ({exc})") from None
 
 
@@ -126,7 +148,11 @@ def _check_kind(ds: xr.Dataset, kind: str) -> int:
     got = ds.attrs.get("maglevsim_kind")
     if got != kind:
         raise ParameterError("maglevsim_kind", got, f"{kind!r} (a dataset written by maglevsim)")
-    fmt = int(ds.attrs.get("maglevsim_format", 0))
+    raw = ds.attrs.get("maglevsim_format", MISSING)
+    if not _is_int(raw):
+        raise ResultFileError("maglevsim_format", _shown(raw),
+                              f"an integer layout version from 1 to {FORMAT}")
+    fmt = int(raw)
     if fmt < 1 or fmt > FORMAT:
         raise ParameterError("maglevsim_format", fmt,
                              f"a layout version from 1 to {FORMAT} (upgrade maglevsim to read "
@@ -136,17 +162,28 @@ def _check_kind(ds: xr.Dataset, kind: str) -> int:
 
 def _upgrade_format1(ds: xr.Dataset, case) -> xr.Dataset:
     """A layout-1 dataset in the current layout: renamed variables, the solver's step facts
-    from ``extra_json``, a ``message`` made from the counters."""
-    ds = ds.rename({old: new for old, new in schema.FORMAT1_NAMES.items() if old in ds})
+    from ``extra_json``, a ``message`` made from the counters (what is missing is left
+    missing, for :func:`check_dataset` to name)."""
+    ds = ds.rename({old: new for old, new in schema.FORMAT1_NAMES.items()
+                    if old in ds and new not in ds})
     if ds.attrs.get("maglevsim_kind") == "Result":
         attrs = dict(ds.attrs)
-        extra = json.loads(str(attrs.pop("extra_json", "{}")))
-        attrs.setdefault("dt_aligned", int(bool(extra.get("aligned", False))))
-        attrs.setdefault("stability_limit", float(extra.get("stability_limit", np.nan)))
-        attrs.setdefault("n_slots", int(extra.get("n_slots", 0)))
-        attrs.setdefault("message", run_message(
-            bool(int(attrs["steady_state"])), int(attrs["units_simulated"]),
-            ds["change_history"].values, case.solver.steady_tol, case.solver.max_units))
+        try:
+            extra = json.loads(str(attrs.pop("extra_json", "{}")))
+            if not isinstance(extra, dict):
+                raise ValueError("not a JSON object")
+            attrs.setdefault("dt_aligned", int(bool(extra.get("aligned", False))))
+            attrs.setdefault("stability_limit", float(extra.get("stability_limit", np.nan)))
+            attrs.setdefault("n_slots", int(extra.get("n_slots", 0)))
+        except (ValueError, TypeError) as exc:
+            raise ResultFileError("extra_json", _short(ds.attrs.get("extra_json")),
+                                  f"a JSON object of the solver's step facts ({exc})") from None
+        if (_is_int(attrs.get("steady_state")) and _is_int(attrs.get("units_simulated"))
+                and "change_history" in ds.variables):
+            attrs.setdefault("message", run_message(
+                bool(int(attrs["steady_state"])), int(attrs["units_simulated"]),
+                np.asarray(ds["change_history"].values).ravel(), case.solver.steady_tol,
+                case.solver.max_units))
         ds = ds.assign_attrs(attrs)
     return ds
 
@@ -155,7 +192,154 @@ def _dataset(kind: str, ds: xr.Dataset):
     """Checked dataset of ``kind`` in the current layout, and its case."""
     fmt = _check_kind(ds, kind)
     case = _case(ds)
-    return (_upgrade_format1(ds, case) if fmt == 1 else ds), case
+    if fmt == 1:
+        ds = _upgrade_format1(ds, case)
+    check_dataset(ds, case)
+    return ds, case
+
+
+# ---------------------------------------------------------------------------------- checks
+_WORDS = {"float64": "a finite number", "int64": "an integer", "bool": "0 or 1",
+          "str": "a string"}
+_KINDS = {"float64": "f", "int64": "iu", "bool": "iub", "str": "USO"}
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
+def _is_number(value: Any) -> bool:
+    return (isinstance(value, (int, float, np.integer, np.floating))
+            and not isinstance(value, (bool, np.bool_)))
+
+
+def _shown(value: Any) -> Any:
+    if value is MISSING:
+        return value
+    if isinstance(value, np.ndarray):
+        return Shown(f"<array of shape {value.shape}>")
+    if isinstance(value, np.generic):
+        value = value.item()
+    return _short(value) if isinstance(value, str) else value
+
+
+def _fail(name: str, value: Any, allowed: str) -> ResultFileError:
+    return ResultFileError(name, value, allowed)
+
+
+def _attr_ok(f: schema.Field, value: Any) -> bool:
+    if f.dtype == "str":
+        return isinstance(value, str)
+    if f.dtype == "int64":
+        return _is_int(value)
+    if f.dtype == "bool":
+        return _is_int(value) and int(value) in (0, 1)
+    return _is_number(value) and (f.name in NONFINITE_OK or math.isfinite(float(value)))
+
+
+def _check_attr(f: schema.Field, attrs: dict) -> None:
+    value = attrs.get(f.file_name, MISSING)
+    if value is MISSING or not _attr_ok(f, value):
+        what = _WORDS[f.dtype] if f.name not in NONFINITE_OK else "a number"
+        raise _fail(f.file_name, _shown(value),
+                    f"an attribute {f.file_name}: {what} ({f.long_name}"
+                    + (f", {f.units}" if f.units not in ("", "1") else "") + ")")
+
+
+def _check_var(f: schema.Field, ds: xr.Dataset) -> None:
+    name = f.file_name
+    dims = ", ".join(f.dims)
+    if name not in ds.variables:
+        raise _fail(name, MISSING, f"a variable {name} over ({dims}) ({f.long_name})")
+    var = ds.variables[name]
+    if sorted(var.dims) != sorted(f.dims):
+        raise _fail(name, Shown(f"<a variable over ({', '.join(var.dims)})>"),
+                    f"a variable over ({dims})")
+    values = np.asarray(var.values)
+    if values.dtype.kind not in _KINDS[f.dtype] or (
+            values.dtype.kind == "O" and not all(isinstance(v, str) for v in values.flat)):
+        raise _fail(name, Shown(f"<values of type {values.dtype}>"),
+                    f"values of type {f.dtype}" + (" (0 or 1)" if f.dtype == "bool" else ""))
+    if f.dtype == "bool" and not np.isin(values, (0, 1)).all():
+        raise _fail(name, Shown("<values other than 0 and 1>"), "flags, 0 or 1")
+    if values.dtype.kind == "f" and f.name not in NONFINITE_OK:
+        bad = int(np.count_nonzero(~np.isfinite(values)))
+        if bad:
+            raise _fail(name, Shown(f"<{bad} NaN or infinite of {values.size} values>"),
+                        "finite numbers (maglevsim never writes NaN or inf here)")
+
+
+def _check_size(ds: xr.Dataset, dim: str, expected: int, why: str) -> None:
+    got = ds.sizes.get(dim)
+    if got is not None and got != expected:
+        raise _fail(f"dimension {dim}", Shown(f"<length {got}>"), f"length {expected} ({why})")
+
+
+def check_dataset(ds: xr.Dataset, case) -> None:
+    """Check a dataset (current layout) against the schema tables and its ``case``.
+
+    Every field of the tables of the dataset's kind is present as an attribute or variable
+    with the field's dimensions and type, floats are finite (but :data:`NONFINITE_OK`), and
+    the lengths of the dimensions agree with the case and with each other.
+
+    Raises
+    ------
+    ResultFileError
+        Naming the attribute, variable or dimension and what was expected.
+    """
+    kind = ds.attrs.get("maglevsim_kind")
+    tables = ((schema.RESULT_FIELDS, schema.SOLVER_FIELDS) if kind == "Result"
+              else (schema.SWEEP_HEADER, schema.SWEEP_FIELDS))
+    for table in tables:
+        for f in table:
+            if f.dims:
+                _check_var(f, ds)
+            else:
+                _check_attr(f, ds.attrs)
+    veh, gw = case.vehicle, case.guideway
+    obs = np.asarray(gw.observation_points, dtype=float)
+    _check_size(ds, "xi", obs.size, "the observation points of the case's guideway")
+    if not np.allclose(ds.variables["xi"].values, obs, rtol=1e-12, atol=0.0):
+        raise _fail("xi", Shown(f"<{np.asarray(ds.variables['xi'].values).tolist()}>"),
+                    f"the case's observation points {obs.tolist()}")
+    if kind == "Result":
+        _check_size(ds, "dof", veh.n_dof, "the degrees of freedom of the case's vehicle")
+        _check_size(ds, "magnet", veh.n_magnets_total, "the magnets of the case's vehicle")
+        _check_size(ds, "mode", gw.n_modes, "guideway.n_modes of the case")
+        units = int(ds.attrs["units_simulated"])
+        _check_size(ds, "unit_change", units, "units_simulated, one change per unit")
+        n_unit = ds.sizes["unit"]
+        if not 1 <= n_unit <= units:
+            raise _fail("dimension unit", Shown(f"<length {n_unit}>"),
+                        f"from 1 to units_simulated = {units} (the units released)")
+        for dim in ("time", "unit_time"):
+            if ds.sizes[dim] < 1:
+                raise _fail(f"dimension {dim}", Shown("<length 0>"), "at least one step")
+        last = ds["unit_peaks"].transpose("unit", "xi").values[-1]
+        if not np.array_equal(ds["max_deflection"].values, last):
+            raise _fail("max_deflection", Shown("<values>"),
+                        "the last row of unit_peaks (the peaks of the reported unit)")
+    else:
+        _check_size(ds, "car", veh.n_cars, "vehicle.n_cars of the case")
+        if ds.sizes["speed"] < 1:
+            raise _fail("dimension speed", Shown("<length 0>"), "at least one speed")
+        names = ds.attrs.get("extra_names", "[]")
+        try:
+            names = json.loads(names) if isinstance(names, str) else None
+        except ValueError:
+            names = None
+        if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+            raise _fail("extra_names", _shown(ds.attrs.get("extra_names")),
+                        "a JSON list of the names of the extra metrics")
+        for name in names:
+            var = ds.variables.get(f"extra_{name}")
+            if var is None:
+                raise _fail(f"extra_{name}", MISSING,
+                            f"a variable extra_{name} over (speed, ...) (in extra_names)")
+            if not var.dims or var.dims[0] != "speed" or var.dtype.kind not in "fiub":
+                raise _fail(f"extra_{name}",
+                            Shown(f"<{var.dtype} over ({', '.join(var.dims)})>"),
+                            "numbers over (speed, ...)")
 
 
 # ---------------------------------------------------------------------------------- Result
@@ -215,7 +399,7 @@ def sweep_from_xarray(ds: xr.Dataset) -> SweepResult:
     one)."""
     ds, case = _dataset("SweepResult", ds)
     extra = {name: np.asarray(ds[f"extra_{name}"].values)
-             for name in json.loads(str(ds.attrs.get("extra_names", "[]")))}
+             for name in json.loads(ds.attrs.get("extra_names", "[]"))}
     return SweepResult(case=case, data=_decode(schema.SWEEP_FIELDS, ds), extra=extra,
                        **_decode(schema.SWEEP_HEADER, ds))
 
@@ -267,20 +451,32 @@ def save(obj: Result | SweepResult, path: str | os.PathLike) -> Path:
 def load(path: str | os.PathLike) -> Result | SweepResult:
     """Read a file written by :func:`save`: a :class:`Result` or a :class:`SweepResult`.
 
+    The content is checked first (:func:`check_dataset`); the warnings h5py, h5netcdf and
+    xarray give about foreign files are not shown.
+
     Raises
     ------
     ParameterError
-        If the file cannot be read or was not written by maglevsim.
+        If the file cannot be read or was not written by maglevsim;
+        :class:`ResultFileError` (a ParameterError) if its content is not what maglevsim
+        writes. The message starts with the file name.
     """
     p = Path(path)
     if not p.is_file():
         raise ParameterError("file", str(p), "an existing maglevsim result file (.nc)")
-    try:
-        ds = xr.load_dataset(p, engine=ENGINE, decode_times=False, decode_timedelta=False)
-    except Exception as exc:  # h5py/h5netcdf raise a variety of errors for a foreign file
-        raise ParameterError("file", str(p), "a netCDF-4 file written by maglevsim "
-                             f"({type(exc).__name__}: {' '.join(str(exc).split())})") from None
-    try:
-        return from_xarray(ds)
-    except ParameterError as exc:
-        raise exc.in_file(p) from None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            ds = xr.load_dataset(p, engine=ENGINE, decode_times=False, decode_timedelta=False)
+        except Exception as exc:  # h5py/h5netcdf raise a variety of errors for a foreign file
+            raise ParameterError("file", str(p), "a netCDF-4 file written by maglevsim "
+                                 f"({type(exc).__name__}: {' '.join(str(exc).split())})"
+                                 ) from None
+        try:
+            return from_xarray(ds)
+        except ParameterError as exc:
+            raise exc.in_file(p) from None
+        except Exception as exc:  # a check missed: still one line naming the file
+            raise ResultFileError("file", str(p), "a file written by maglevsim "
+                                  f"({type(exc).__name__}: {' '.join(str(exc).split())})"
+                                  ) from None

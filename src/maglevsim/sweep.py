@@ -21,6 +21,10 @@ With ``checkpoint=DIR`` every finished point is written to ``DIR`` as one small 
 one), named after a hash of the whole case, the coupling scheme, the speed (and the
 maglevsim version). Running the same sweep again with the same directory reuses the finished
 points and computes only the others; points of other cases can share the directory.
+Each file stores the SHA-256 checksum of its content; a file that is damaged, edited, has
+lost a metric, holds NaN or a list of the wrong length (or has no checksum: an older
+maglevsim) is not trusted: its point is recomputed, with a one-line
+:class:`CheckpointWarning`.
 
 Examples
 --------
@@ -42,6 +46,7 @@ import hashlib
 import json
 import os
 import tempfile
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -60,7 +65,7 @@ from .solver import get_scheme
 from .vehicle import GRAVITY
 
 __all__ = ["sweep", "SweepResult", "Point", "point_metrics", "METRICS", "SCHEDULERS",
-           "CHECKPOINT_FORMAT"]
+           "CHECKPOINT_FORMAT", "CheckpointWarning"]
 
 #: the values of ``scheduler``
 SCHEDULERS = ("processes", "dask")
@@ -76,6 +81,11 @@ METRICS = {
 }
 
 _FIELDS = schema.by_name(schema.SWEEP_FIELDS)
+
+
+class CheckpointWarning(UserWarning):
+    """A checkpoint file was found but not trusted (damaged, edited, of an older maglevsim):
+    its point is recomputed."""
 _BY_METRIC = {f.metric: f for f in schema.SWEEP_FIELDS if f.metric}
 
 
@@ -393,20 +403,97 @@ def _checkpoint_path(directory: Path, key: str) -> Path:
     return directory / f"point-{key}.json"
 
 
-def _read_checkpoint(path: Path, key: str) -> dict | None:
+def _checksum(payload: dict) -> str:
+    """SHA-256 of the canonical JSON of a checkpoint's payload (sorted keys, no spaces)."""
+    text = json.dumps(payload, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _value_ok(f: schema.Field, value: Any, sizes: dict[str, int]) -> str | None:
+    """What is wrong with one point's ``value`` of the sweep field ``f``, or None."""
+    dims = f.dims[1:]  # the speed dimension is the point itself
+    if dims:
+        want = sizes.get(dims[0])
+        if not isinstance(value, list) or (want is not None and len(value) != want):
+            got = f"{len(value)} values" if isinstance(value, list) else repr(value)[:40]
+            return f"{f.name} has {got}, expected a list of {want} ({dims[0]})"
+        items = value
+    else:
+        items = [value]
+    for x in items:
+        if f.dtype == "str":
+            ok = isinstance(x, str)
+        elif f.dtype == "bool":
+            ok = isinstance(x, bool)
+        elif f.dtype == "int64":
+            ok = isinstance(x, int) and not isinstance(x, bool)
+        else:
+            ok = (isinstance(x, (int, float)) and not isinstance(x, bool)
+                  and np.isfinite(x))
+        if not ok:
+            return f"{f.name} holds {x!r}, expected {f.dtype}" + (
+                " (finite)" if f.dtype == "float64" else "")
+    return None
+
+
+def _checkpoint_problem(doc: Any, key: str, sizes: dict[str, int]) -> str | None:
+    """What makes a checkpoint untrustworthy, or None."""
+    if not isinstance(doc, dict) or doc.get("key") != key:
+        return "it is not the checkpoint of this point"
+    payload = {k: v for k, v in doc.items() if k != "sha256"}
+    if "sha256" not in doc:
+        return "it has no checksum (written by an older maglevsim)"
+    if doc["sha256"] != _checksum(payload):
+        return "its checksum does not match its content (edited or damaged)"
+    metrics = doc.get("metrics")
+    if not isinstance(metrics, dict):
+        return "it has no metrics"
+    for f in schema.SWEEP_FIELDS:
+        if f.name not in metrics:
+            return f"metric {f.name} is missing"
+        problem = _value_ok(f, metrics[f.name], sizes)
+        if problem:
+            return problem
+    extra = metrics.get("extra", {})
+    if not isinstance(extra, dict):
+        return "its extra metrics are not a table"
+    return None
+
+
+def _read_checkpoint(path: Path, key: str, case: Case | None = None) -> dict | None:
+    """The metrics of a checkpoint file, or None (no file, or a file that cannot be trusted:
+    then with a one-line warning, and the point is recomputed).
+
+    A file is trusted when it names ``key``, its SHA-256 checksum matches its content and every
+    field of :data:`maglevsim.schema.SWEEP_FIELDS` has the type and (given ``case``) the
+    length of the schema.
+    """
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
         return None
-    if (not isinstance(doc, dict) or doc.get("key") != key
-            or not isinstance(doc.get("metrics"), dict) or not set(_FIELDS) <= set(doc["metrics"])):
-        return None
-    return doc["metrics"]
+    except (OSError, ValueError) as exc:
+        problem = f"it cannot be read ({type(exc).__name__})"
+    else:
+        sizes = {} if case is None else {
+            "xi": len(case.guideway.observation_points), "car": case.vehicle.n_cars}
+        try:
+            doc = json.loads(text)
+        except ValueError:
+            problem = "it is not valid JSON"
+        else:
+            problem = _checkpoint_problem(doc, key, sizes)
+            if problem is None:
+                return doc["metrics"]
+    warnings.warn(f"checkpoint {path} not used: {problem}; the point is recomputed",
+                  CheckpointWarning, stacklevel=3)
+    return None
 
 
 def _write_checkpoint(path: Path, key: str, coupling: str, metrics: dict) -> None:
-    text = json.dumps({"format": CHECKPOINT_FORMAT, "key": key, "coupling": coupling,
-                       "metrics": metrics}, indent=1) + "\n"
+    payload = {"format": CHECKPOINT_FORMAT, "key": key, "coupling": coupling,
+               "metrics": metrics}
+    text = json.dumps({**payload, "sha256": _checksum(payload)}, indent=1) + "\n"
     atomic_write(path, text)
 
 
@@ -587,7 +674,7 @@ def sweep(case: Case, speed: Sequence[float] | np.ndarray | None = None, *,
     found: dict[str, dict] = {}
     if directory is not None:
         for key in dict.fromkeys(keys):
-            got = _read_checkpoint(_checkpoint_path(directory, key), key)
+            got = _read_checkpoint(_checkpoint_path(directory, key), key, case)
             if got is not None:
                 found[key] = got
     todo = {key: float(v) for key, v in zip(keys, speeds, strict=True) if key not in found}
