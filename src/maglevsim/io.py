@@ -47,9 +47,11 @@ True
 
 from __future__ import annotations
 
+import gc
 import json
 import math
 import os
+import sys
 import tomllib
 import warnings
 from pathlib import Path
@@ -448,6 +450,26 @@ def save(obj: Result | SweepResult, path: str | os.PathLike) -> Path:
     return path
 
 
+def _read_quietly(p: Path) -> tuple[xr.Dataset | None, str | None]:
+    """``(dataset, None)`` or ``(None, why it failed)``; a failed open's half-made h5netcdf
+    file is freed here without the "Exception ignored in File.close" lines its finalizer
+    would print (and no warnings are shown)."""
+    hook = sys.unraisablehook
+    sys.unraisablehook = lambda unraisable: None
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            try:
+                return xr.load_dataset(p, engine=ENGINE, decode_times=False,
+                                       decode_timedelta=False), None
+            except Exception as exc:  # h5py/h5netcdf raise many kinds for a foreign file
+                what = f"{type(exc).__name__}: {' '.join(str(exc).split())}"
+            gc.collect()
+            return None, what
+    finally:
+        sys.unraisablehook = hook
+
+
 def load(path: str | os.PathLike) -> Result | SweepResult:
     """Read a file written by :func:`save`: a :class:`Result` or a :class:`SweepResult`.
 
@@ -466,12 +488,10 @@ def load(path: str | os.PathLike) -> Result | SweepResult:
         raise ParameterError("file", str(p), "an existing maglevsim result file (.nc)")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        try:
-            ds = xr.load_dataset(p, engine=ENGINE, decode_times=False, decode_timedelta=False)
-        except Exception as exc:  # h5py/h5netcdf raise a variety of errors for a foreign file
-            raise ParameterError("file", str(p), "a netCDF-4 file written by maglevsim "
-                                 f"({type(exc).__name__}: {' '.join(str(exc).split())})"
-                                 ) from None
+        ds, what = _read_quietly(p)
+        if ds is None:
+            raise ParameterError("file", str(p), f"a netCDF-4 file written by maglevsim "
+                                 f"({what})")
         try:
             return from_xarray(ds)
         except ParameterError as exc:
