@@ -289,7 +289,11 @@ def test_corrupt_or_foreign_checkpoint_is_recomputed(case, tmp_path):
     first = sweep(case, speed_ratio=ratios, coupling="uncoupled", checkpoint=tmp_path)
     files = sorted(tmp_path.glob("point-*.json"))
     files[0].write_text('{"trunc')
-    assert sweep(case, speed_ratio=ratios, coupling="uncoupled", checkpoint=tmp_path) == first
+    from maglevsim.sweep import CheckpointWarning
+
+    with pytest.warns(CheckpointWarning, match="point-"):
+        again = sweep(case, speed_ratio=ratios, coupling="uncoupled", checkpoint=tmp_path)
+    assert again == first
     # another case, coupling or speed never reuses a point
     other = sweep(case, speed_ratio=ratios, coupling="coupled", checkpoint=tmp_path)
     assert not np.array_equal(other.max_car_acceleration, first.max_car_acceleration)
