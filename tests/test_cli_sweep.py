@@ -246,3 +246,18 @@ def test_bad_range_in_a_real_process():
     assert out.returncode == 2
     assert out.stderr.startswith("error: --speed-ratio='1:0.5:10' is not allowed")
     assert len(out.stderr.splitlines()) == 1 and out.stdout == ""
+
+
+def test_recomputed_checkpoint_is_one_warning_line(tmp_path):
+    # a damaged checkpoint is recomputed; the CLI says so in one `warning:` line
+    ckpt = tmp_path / "ckpt"
+    out = ["--out", tmp_path / "s.nc", "--checkpoint", ckpt]
+    assert invoke(["sweep", *FAST, *RANGE, *out]).exit_code == 0
+    files = sorted(ckpt.glob("point-*.json"))
+    files[0].write_text('{"trunc')
+    res = invoke(["sweep", *FAST, *RANGE, *out])
+    assert res.exit_code == 0
+    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    warned = [ln for ln in lines if ln.startswith("warning:")]
+    assert len(warned) == 1 and files[0].name in warned[0]
+    assert not any("warnings.warn" in ln or "Warning:" in ln for ln in lines)

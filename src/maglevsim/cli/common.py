@@ -15,6 +15,7 @@ import errno
 import os
 import sys
 import tempfile
+import warnings
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import IO, Any
@@ -55,6 +56,11 @@ def error(message: str, code: int) -> None:
 def warn(message: str) -> None:
     """Print ``warning: message`` as one line on stderr."""
     click.echo("warning: " + " ".join(str(message).split()), err=True)
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """:func:`warnings.showwarning` for the CLI: ``warning: message``, one line."""
+    warn(str(message))
 
 
 class Interrupted(click.ClickException):
@@ -131,6 +137,8 @@ class Group(click.Group):
              **extra):
         if not standalone_mode:
             return super().main(args, prog_name, complete_var, False, **extra)
+        # a Python warning (a recomputed checkpoint, a plausibility note) is one line too
+        warnings.showwarning = _show_warning
         try:
             rv = super().main(args, prog_name, complete_var, False, **extra)
             sys.stdout.flush()  # a full disk shows here (output to a file is block-buffered)
