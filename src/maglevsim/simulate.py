@@ -23,6 +23,23 @@ def resolve_speed(case: Case, speed: float | None, speed_ratio: float | None) ->
     return check_positive("speed_ratio", speed_ratio) * case.guideway.critical_speed
 
 
+def _joined(records: list, name: str) -> np.ndarray:
+    """The field ``name`` of the kept unit periods, joined along time, time last (a transposed
+    view, as ``np.concatenate(...).T``); each record's array is dropped once copied, so the
+    peak is the records plus one unit period, not twice the records."""
+    first = getattr(records[0], name)
+    out = np.empty((sum(getattr(r, name).shape[0] for r in records), first.shape[1]))
+    del first
+    k = 0
+    for r in records:
+        part = getattr(r, name)
+        out[k:k + part.shape[0]] = part
+        k += part.shape[0]
+        setattr(r, name, None)
+        del part
+    return out.T
+
+
 def simulate(case: Case, speed: float | None = None, *, speed_ratio: float | None = None,
              coupling: str = "coupled", dt: float | None = None,
              progress: Callable[[int, int, float], None] | None = None) -> Result:
@@ -67,18 +84,24 @@ def simulate(case: Case, speed: float | None = None, *, speed_ratio: float | Non
     gw = case.guideway
     obs = gw.observation_points
     raw = run_steady(system, v, scheme, step, settings, obs, progress=progress)
+    every = raw.record_every
     ch = raw.chunks
-    n = sum(c.y.shape[0] for c in ch)
-    time = raw.t0 + np.arange(n) * step.dt
-    y = np.concatenate([c.y for c in ch]).T
-    yd = np.concatenate([c.yd for c in ch]).T
-    ydd = np.concatenate([c.ydd for c in ch]).T
-    force = np.concatenate([c.force for c in ch]).T
-    u = np.concatenate([c.u for c in ch]).T
-    q_pass = np.concatenate([c.q[:, raw.unit_slot, :] for c in ch[-raw.n_window:]]).T
-    t_rel = raw.t0 + n * step.dt
-    unit_time = np.concatenate([time[time.size - q_pass.shape[1]:],
-                                t_rel + np.arange(raw.unit_modal_decay.shape[1]) * step.dt])
+    n = sum(c.y.shape[0] for c in ch)  # steps kept
+    n_run = len(ch) * step.steps_per_unit  # steps of the kept unit periods
+    if every == 1:
+        time = raw.t0 + np.arange(n) * step.dt
+    else:
+        time = raw.t0 + (raw.first_offset + np.arange(n) * every) * step.dt
+    y, yd, ydd, force, u = (_joined(ch, name) for name in ("y", "yd", "ydd", "force", "u"))
+    q_pass = raw.unit_q.T
+    t_rel = raw.t0 + n_run * step.dt
+    n_decay = raw.unit_modal_decay.shape[1]
+    if every == 1:
+        decay_time = t_rel + np.arange(n_decay) * step.dt
+    else:
+        d0 = (-(raw.units_simulated * step.steps_per_unit)) % every
+        decay_time = t_rel + (d0 + np.arange(n_decay) * every) * step.dt
+    unit_time = np.concatenate([time[time.size - q_pass.shape[1]:], decay_time])
     unit_modal = np.concatenate([q_pass, raw.unit_modal_decay], axis=1)
     y_m = gw.static_midspan_deflection(case.vehicle.weight)
     peak = raw.unit_peaks[-1]

@@ -63,15 +63,42 @@ class Chunk:
 
 
 @dataclass
+class Record:
+    """What the driver keeps of one unit period for the Result: the vehicle's histories at
+    every ``record_every``-th step (first axis time). A field is set to ``None`` once it has
+    been copied into the Result (:func:`maglevsim.simulate.simulate`)."""
+
+    y: np.ndarray | None  # (n_kept, n_vehicle)
+    yd: np.ndarray | None
+    ydd: np.ndarray | None
+    force: np.ndarray | None  # (n_kept, n_magnets)
+    u: np.ndarray | None
+
+
+def _kept(a: np.ndarray, start: int, every: int) -> np.ndarray:
+    """A copy of the rows of ``a`` (a chunk starting at absolute step ``start``) whose absolute
+    step index is a multiple of ``every``."""
+    return a[(-start) % every::every].copy()
+
+
+@dataclass
 class SteadyRun:
-    """What the driver hands to :class:`maglevsim.results.Result` (raw arrays, SI)."""
+    """What the driver hands to :class:`maglevsim.results.Result` (raw arrays, SI).
+
+    ``chunks`` are the kept unit periods (:class:`Record`, the reported passage, or the whole
+    run with ``keep_history``); ``unit_q`` is the modal history of the reported unit over its
+    passage, (n_kept, n_modes). Histories keep the steps whose index counted from the start of
+    the run is a multiple of ``record_every``; ``first_offset`` is the index of the first kept
+    step after ``t0``.
+    """
 
     t0: float
-    chunks: list[Chunk]
+    chunks: list[Record]
     unit_index: int
     unit_slot: int
     unit_modal_decay: np.ndarray  # (n_modes, n_decay)
     n_window: int  # the last n_window chunks are the reported unit's passage
+    unit_q: np.ndarray  # (n_kept, n_modes): the reported unit's modal history over its passage
     unit_peaks: np.ndarray  # (n_released, n_obs) peak |w| / 1, m
     units_simulated: int
     converged: bool
@@ -81,6 +108,8 @@ class SteadyRun:
     passes_total: int
     passes_max: int
     steps: int
+    record_every: int = 1
+    first_offset: int = 0
 
 
 def _aligned_state(y, yd, q, qd, b, ns, y_ref, disp_scale, vel_scale, pitch_dof, lever):
@@ -239,8 +268,16 @@ def run_steady(system: System, speed: float, scheme: Scheme | str, step: StepCho
     e = np.zeros(veh.n_magnets_total * model.extra.per_magnet)
     lever = 0.5 * veh.car_length
 
-    window: deque[Chunk] = deque()
-    spare: list[Chunk] = []  # chunks that left the window: their arrays are reused
+    every = int(getattr(settings, "record_every", 1))
+    # Memory grows with what is reported, not with steps x state: one full history buffer is
+    # recycled for every kernel call; of each call the driver keeps the vehicle's histories
+    # (the reported passage spans the last n_window calls) and, per unit still on the
+    # guideway, the modal history of its slot (the reported unit is only known at the end:
+    # it is the last one released, whose record is complete at its release).
+    window: deque[Record] = deque()
+    buf: Chunk | None = None
+    unit_rec: dict[int, list[np.ndarray]] = {}
+    last_q: list[np.ndarray] = []
     slot_max = np.zeros((ns, phi_obs.shape[0]))
     released = 0  # next unit to release
     peaks: list[np.ndarray] = []
@@ -258,8 +295,8 @@ def run_steady(system: System, speed: float, scheme: Scheme | str, step: StepCho
     b = 0
     while b < settings.max_units:
         ch, done = advance_chunk(system, sch, n, dt, b * Lu, speed, y, yd, q, qd, model=model,
-                                 e=e, kernel=settings.kernel,
-                                 out=spare.pop() if spare else None)
+                                 e=e, kernel=settings.kernel, out=buf)
+        buf = ch
         steps += n
         if done < n or not all(np.isfinite(a).all() and np.abs(a).max(initial=0.0) < _RUNAWAY
                                for a in (y, yd, q, qd)):
@@ -268,9 +305,15 @@ def run_steady(system: System, speed: float, scheme: Scheme | str, step: StepCho
                 f"(state became non-finite); try a smaller dt or fewer modes")
         passes_total += int(ch.passes.sum())
         passes_max = max(passes_max, int(ch.passes.max()))
-        window.append(ch)
+        start = b * n  # absolute index of this call's first step
+        window.append(Record(y=_kept(ch.y, start, every), yd=_kept(ch.yd, start, every),
+                             ydd=_kept(ch.ydd, start, every),
+                             force=_kept(ch.force, start, every),
+                             u=_kept(ch.u, start, every)))
         if not settings.keep_history and len(window) > n_window:
-            spare.append(window.popleft())
+            window.popleft()
+        for unit in range(released, b + 1):  # the units on the guideway in this call
+            unit_rec.setdefault(unit, []).append(_kept(ch.q[:, unit % ns, :], start, every))
         w_obs = np.einsum("tsn,on->tso", ch.q, phi_obs)
         slot_max = np.maximum(slot_max, np.abs(w_obs).max(axis=0))
         b += 1
@@ -283,6 +326,7 @@ def run_steady(system: System, speed: float, scheme: Scheme | str, step: StepCho
                                             start_max=slot_max[s])
             peaks.append(np.maximum(slot_max[s], peak))
             last_decay, last_unit = qdec, released
+            last_q = unit_rec.pop(released, [])
             q[s] = 0.0
             qd[s] = 0.0
             slot_max[s] = 0.0
@@ -318,13 +362,18 @@ def run_steady(system: System, speed: float, scheme: Scheme | str, step: StepCho
         raise SimulationDiverged("no unit was released: max_units too small")  # pragma: no cover
     n_first = last_unit  # the window holds chunks last_unit .. b-1 when aligned
     t0 = (b - len(window)) * Lu / speed
+    unit_rec.clear()
+    d0 = (-(b * n)) % every  # the decay starts at absolute step b n
     return SteadyRun(
         t0=t0,
         chunks=list(window),
         unit_index=n_first,
         unit_slot=last_unit % ns,
-        unit_modal_decay=last_decay,
+        unit_modal_decay=last_decay[:, d0::every] if every > 1 else last_decay,
         n_window=n_window,
+        unit_q=np.concatenate(last_q) if last_q else np.zeros((0, nm)),
+        record_every=every,
+        first_offset=(-((b - len(window)) * n)) % every,
         unit_peaks=np.array(peaks),
         units_simulated=b,
         converged=converged,
@@ -337,4 +386,5 @@ def run_steady(system: System, speed: float, scheme: Scheme | str, step: StepCho
     )
 
 
-__all__ = ["run_steady", "advance_chunk", "select_kernel", "is_passive", "SteadyRun", "Chunk"]
+__all__ = ["run_steady", "advance_chunk", "select_kernel", "is_passive", "SteadyRun", "Chunk",
+           "Record"]
