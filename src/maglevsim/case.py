@@ -44,6 +44,17 @@ class SolverSettings:
     kernel : {"auto", "scalar", "vector"}
         Compiled core: ``"auto"`` runs the 4-wide vector kernel for the passive model (no
         extension point in use) and the scalar core otherwise; both give the same bits.
+    record_every : int
+        Keep every k-th step of the histories in the result (the vehicle's histories and the
+        reported unit's modal history); the peak deflection and the steady-state test still
+        use every step. Default 1 (every step).
+    max_steps : int
+        Budget of RK4 steps, steps per unit x ``max_units``; a run that would exceed it is
+        refused before it starts (:mod:`maglevsim.budget`), naming what drives the cost.
+        Default 1e9.
+    max_memory : float
+        Budget of memory, bytes, for the set-up and the recorded histories (estimated before
+        the run, :mod:`maglevsim.budget`). Default 2e9 (2 GB).
     """
 
     dt: float | None = None
@@ -56,6 +67,9 @@ class SolverSettings:
     max_iter: int = 50
     keep_history: bool = False
     kernel: str = "auto"
+    record_every: int = 1
+    max_steps: int = 1_000_000_000
+    max_memory: float = 2e9
 
     def __post_init__(self) -> None:
         params.check_fields(self, params.SOLVER)  # the table maglevsim.params.SOLVER

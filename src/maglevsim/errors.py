@@ -22,6 +22,7 @@ __all__ = [
     "MaglevsimError",
     "ParameterError",
     "SimulationDiverged",
+    "BudgetExceeded",
     "check_positive",
     "check_nonnegative",
     "check_range",
@@ -287,3 +288,8 @@ def check_choice(name: str, value: object, choices: Iterable[str], *,
             hint = f" (did you mean {close[0]!r}?)"
     raise ParameterError(name, value, (choice_words(choices) if allowed is None else allowed)
                          + hint)
+
+
+class BudgetExceeded(ParameterError):
+    """A run would exceed its budget of steps or memory (:mod:`maglevsim.budget`); raised
+    before the run, naming the parameter that drives the cost."""

@@ -54,7 +54,7 @@ from .errors import (
 __all__ = ["Param", "KINDS", "VEHICLE", "GUIDEWAY", "SOLVER", "PRESET_OPTIONS", "TABLES",
            "SPAN_TYPES", "DAMPING_MODELS", "START_MODES",
            "KERNELS", "MAX_COUNT", "PER_MAGNET_FIELDS",
-           "check_fields"]
+           "check_fields", "Plausible", "PLAUSIBLE", "check_plausible"]
 
 #: the kinds of parameter: a real number, an integer, a flag, a string out of a list of
 #: choices, a list of real numbers
@@ -175,8 +175,9 @@ class Param:
             return None
         allowed = self.allowed
         if self.kind == "float":
-            return check_range(name, value, self.lo, self.hi, lo_open=self.lo_open,
-                               hi_open=self.hi_open, allowed=allowed)
+            checked = check_range(name, value, self.lo, self.hi, lo_open=self.lo_open,
+                                  hi_open=self.hi_open, allowed=allowed)
+            return check_plausible(self.name, checked, name)
         if self.kind == "int":
             lo = 0 if self.lo is None else int(self.lo)
             hi = None if self.hi is None else int(self.hi)
@@ -279,7 +280,77 @@ SOLVER: dict[str, Param] = _table(
     _flag("keep_history", "keep the vehicle's histories of the whole run"),
     _choice("kernel", KERNELS, "compiled core: auto (the 4-wide vector kernel for the passive "
             "model, else the scalar core), scalar, or vector"),
+    _count("record_every", "keep every k-th step of the recorded histories in the result "
+           "(1: every step)", 1, 1_000_000),
+    _count("max_steps", "budget of RK4 steps: steps per unit x max_units (refused before the "
+           "run beyond it)", 1, 10**15),
+    _positive("max_memory", "bytes", "budget of memory for the run's set-up and recorded "
+              "histories (refused before the run beyond it)"),
 )
+
+@dataclass(frozen=True)
+class Plausible:
+    """A range of physically plausible values, with the reason for each bound.
+
+    A value outside it is refused like an out-of-range one (a :class:`ParameterError`
+    naming the parameter), on every path: the model classes (:func:`check_fields`), the
+    case files (the same constructors) and :func:`maglevsim.simulate` (speed, speed_ratio).
+    """
+
+    lo: float | None
+    hi: float | None
+    units: str
+    reason: str
+
+    @property
+    def words(self) -> str:
+        """The allowed values in words, with the reason."""
+        bounds = interval_words(self.lo, self.hi)
+        return f"a plausible value {bounds} ({self.units}; {self.reason})"
+
+
+#: Plausibility ranges: the one table. Each bound has its reason; "judgement" marks a bound
+#: that is a choice of ours rather than a physical limit. Costs that depend on several
+#: parameters at once (a tiny step from a stiff suspension, an EI typed 1000x too small, too
+#: many modes, cars x magnets) are bounded by the run's budget instead
+#: (:mod:`maglevsim.budget`, ``max_steps`` / ``max_memory``), which names the parameter.
+PLAUSIBLE: dict[str, Plausible] = {
+    "speed": Plausible(
+        0.1, 1000.0, "m/s",
+        "judgement: 1000 m/s is 3x the speed of sound and 6x the fastest maglev run "
+        "(603 km/h); below 0.1 m/s a 25 m unit takes over 4 minutes and the response is "
+        "the static one"),
+    "magnet_mass": Plausible(
+        1e-3, 1e7, "kg",
+        "judgement: a gram is orders of magnitude below any levitation magnet (and sqrt(k_p / "
+        "m_p), hence the step count, explodes); 1e7 kg is 10,000 t, 100x a whole maglev car"),
+    "car_body_mass": Plausible(
+        None, 1e7, "kg",
+        "judgement: 1e7 kg is 10,000 t per car, about 100x the heaviest rail vehicles; beyond "
+        "it the static load and the deflection scale y_m lose their meaning"),
+}
+
+
+def check_plausible(param: str, value: Any, name: str | None = None) -> Any:
+    """``value`` if it lies in :data:`PLAUSIBLE` ``[param]`` (or there is no entry), else
+    raise :class:`ParameterError` naming ``name`` (default ``param``) and the reason.
+
+    >>> check_plausible("speed", 200.0)
+    200.0
+    >>> try:
+    ...     check_plausible("speed", 1e9)
+    ... except ParameterError as exc:
+    ...     print(str(exc)[:70])
+    speed=1000000000.0 is not allowed: expected a plausible value >= 0.1 a
+    """
+    rng = PLAUSIBLE.get(param)
+    if rng is None or value is None:
+        return value
+    v = float(value)
+    if (rng.lo is not None and v < rng.lo) or (rng.hi is not None and v > rng.hi):
+        raise ParameterError(param if name is None else name, value, rng.words, param=param)
+    return value
+
 
 #: the ``[preset_options]`` of a case file: the shape arguments of a preset function
 PRESET_OPTIONS: dict[str, Param] = _table(

@@ -2,16 +2,24 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 
 import numpy as np
 
+from . import budget
 from .case import Case
 from .errors import ParameterError, check_positive
+from .params import PLAUSIBLE, check_plausible
 from .results import Result, SolverInfo, run_message
 from .solver import System, choose_step, get_scheme, run_steady, slots_needed
 
-__all__ = ["simulate", "resolve_speed"]
+__all__ = ["simulate", "resolve_speed", "LagWarning"]
+
+
+class LagWarning(UserWarning):
+    """A one-pass partitioned scheme is used where its one-step lag is not small
+    (:func:`maglevsim.budget.lag_warning`)."""
 
 
 def resolve_speed(case: Case, speed: float | None, speed_ratio: float | None) -> float:
@@ -19,8 +27,17 @@ def resolve_speed(case: Case, speed: float | None, speed_ratio: float | None) ->
     if (speed is None) == (speed_ratio is None):
         raise ParameterError("speed", speed, "exactly one of speed (m/s) or speed_ratio (v/v_c)")
     if speed is not None:
-        return check_positive("speed", speed)
-    return check_positive("speed_ratio", speed_ratio) * case.guideway.critical_speed
+        return check_plausible("speed", check_positive("speed", speed))
+    v = check_positive("speed_ratio", speed_ratio) * case.guideway.critical_speed
+    try:
+        return check_plausible("speed", v)
+    except ParameterError:
+        rng = PLAUSIBLE["speed"]
+        raise ParameterError(
+            "speed_ratio", speed_ratio,
+            f"a ratio giving a plausible speed: {speed_ratio:g} x v_c = {v:.4g} m/s is outside "
+            f"[{rng.lo:g}, {rng.hi:g}] m/s ({rng.reason}); v_c = "
+            f"{case.guideway.critical_speed:.4g} m/s") from None
 
 
 def _joined(records: list, name: str) -> np.ndarray:
@@ -78,9 +95,16 @@ def simulate(case: Case, speed: float | None = None, *, speed_ratio: float | Non
     if dt is not None:
         check_positive("dt", dt)
     step_dt = dt if dt is not None else settings.dt
+    budget.check_setup(case)  # before any matrix is built
     system = System(case.vehicle, case.guideway, slots_needed(case.vehicle, case.guideway))
     step = choose_step(system, v, dt=step_dt, convective=settings.convective,
                        coupled=scheme.guideway_sees_vehicle)
+    # steps and memory against the budgets, before anything is integrated or recorded
+    budget.check_run(case, step, v, dt_given=step_dt is not None,
+                     speed_name="speed" if speed is not None else "speed_ratio")
+    lag = budget.lag_warning(case, step, scheme)
+    if lag is not None:
+        warnings.warn(lag, LagWarning, stacklevel=2)
     gw = case.guideway
     obs = gw.observation_points
     raw = run_steady(system, v, scheme, step, settings, obs, progress=progress)

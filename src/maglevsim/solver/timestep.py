@@ -87,6 +87,9 @@ class StepChoice:
         Every magnet reaches the supports at step boundaries.
     stability_limit : float
         Largest stable dt for the frozen coupled system, s.
+    growth_rate : float
+        Largest real part of the frozen system's eigenvalues, 1/s (> 0: the frozen system
+        grows, e.g. above a critical speed; the run's cost budget names it).
     """
 
     dt: float
@@ -94,6 +97,7 @@ class StepChoice:
     criterion: str
     aligned: bool
     stability_limit: float
+    growth_rate: float = 0.0
 
 
 _CONTROLLER = None
@@ -375,4 +379,4 @@ def choose_step(system: System, speed: float, *, dt: float | None = None,
     if q is not None and n > 2 * n_min + q:
         n, aligned = n_min, False
     return StepChoice(dt=t_unit / n, steps_per_unit=n, criterion=criterion, aligned=aligned,
-                      stability_limit=limit)
+                      stability_limit=limit, growth_rate=float(np.real(eigs).max(initial=0.0)))
