@@ -103,16 +103,13 @@ def setup_bytes(vehicle, guideway) -> int:
 
 
 def _decay_samples(guideway, dt: float) -> int:
-    """Samples of a released unit's free vibration (upper estimate): until the slowest
-    modal envelope has fallen by 10x, capped at :data:`DECAY_MAX_PERIODS` periods."""
-    md = guideway.modes
-    w, zeta = np.asarray(md.freq_rad, float), np.asarray(md.damping_ratio, float)
-    period = 2 * math.pi / float(w.min())
-    block = max(8, math.ceil(period / dt))
-    n_max = math.ceil(DECAY_MAX_PERIODS * period / dt)
-    rate = float((zeta * w).min())
-    n = n_max if rate <= 0 else min(n_max, math.ceil(math.log(10.0) / rate / dt))
-    return min(n_max + block, block * (1 + math.ceil(n / block)))
+    """Samples of a released unit's free vibration: two search blocks of one fundamental
+    period each. The search of :func:`maglevsim.solver.decay.free_decay_peak` ends after the
+    first block when the loaded phase's peak exceeds the free vibration's envelope (every
+    preset and the paper's cases, damped or not); it can run to :data:`DECAY_MAX_PERIODS`
+    periods only when the free vibration outgrows the loaded peak (not counted)."""
+    period = 2 * math.pi / float(np.min(guideway.modes.freq_rad))
+    return 2 * max(8, math.ceil(period / dt))
 
 
 def estimate(case, step: StepChoice, speed: float, n_extra: int = 0,
@@ -164,9 +161,9 @@ def _gb(x: float) -> str:
 def check_setup(case) -> None:
     """Refuse, before any matrix is built, what is known from the case alone.
 
-    ``max_units`` below ``1 + ceil(D / L_u)`` (no unit could be released, so nothing could be
-    reported: the first unit is released only after the whole train has crossed it), and a state so large that the
-    set-up's matrices exceed ``max_memory`` (cars x magnets, modes).
+    ``max_units`` below ``1 + ceil(D / L_u)`` (no unit could be released, so nothing could
+    be reported: the first unit is released only after the whole train has crossed it), and
+    a state so large that the set-up's matrices exceed ``max_memory`` (cars x magnets, modes).
 
     Raises
     ------
@@ -229,6 +226,12 @@ def _step_driver(case, step: StepChoice, speed: float, dt_given: bool,
         return (speed_name, speed, f"the speed {speed:g} m/s (the step is 1/200 of a unit "
                 f"crossing); use a lower speed")
     growth = float(getattr(step, "growth_rate", 0.0))
+    if step.criterion == "stability" and growth > 0 and gw.damping_ratio == 0:
+        return ("damping_ratio", gw.damping_ratio,
+                f"RK4's stability limit of a frozen system that grows (Re lambda = "
+                f"{growth:.3g} 1/s) at {speed:g} m/s, {speed / gw.critical_speed:.3g} x the "
+                f"critical speed {gw.critical_speed:.4g} m/s, on an undamped guideway; give the "
+                f"guideway damping (damping_ratio > 0) or lower the speed")
     if step.criterion == "stability" and growth > 0:
         return ("bending_stiffness", gw.bending_stiffness,
                 f"RK4's stability limit of a frozen system that grows (Re lambda = "

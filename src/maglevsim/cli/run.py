@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import sys
+import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -17,8 +18,9 @@ import click
 from .. import presets
 from ..config import case_to_toml, default_case_path
 from ..errors import MISSING, ParameterError
-from ..simulate import simulate
+from ..simulate import LagWarning, simulate
 from .common import (
+    OPTION_NAMES,
     case_options,
     check_case_source,
     coupling_option,
@@ -129,6 +131,10 @@ def _print_summary(result, case_label: str) -> None:
     Console().print(table)
 
 
+#: the budget options of ``run`` -> the solver settings they set
+BUDGET_OPTIONS = {"max_steps": "--max-steps", "max_memory": "--max-memory"}
+
+
 # ---------------------------------------------------------------------------------- commands
 @click.command("run")
 @case_options
@@ -145,11 +151,18 @@ def _print_summary(result, case_label: str) -> None:
               help="Write DIR/summary.json, DIR/case.toml and the plots "
                    "DIR/midspan_deflection.png, DIR/car_acceleration.png.")
 @click.option("--no-plot", is_flag=True, help="With --out, do not draw the plots.")
+@click.option("--max-steps", type=int, metavar="N",
+              help="Budget of RK4 steps (steps per unit x max_units; default solver.max_steps, "
+                   "1e9): a run beyond it is refused before it starts.")
+@click.option("--max-memory", type=float, metavar="BYTES",
+              help="Budget of memory in bytes (default solver.max_memory, 2e9): a run whose "
+                   "estimate exceeds it is refused before it starts.")
 def run_command(case_file: Path | None, preset: str | None, n_cars: int | None,
                 n_magnets: int | None, guideway: str | None, speed: float | None,
                 speed_ratio: float | None, coupling: str, n_modes: int | None,
                 damping_ratio: float | None, dt: float | None, as_json: bool,
-                out: Path | None, no_plot: bool) -> None:
+                out: Path | None, no_plot: bool, max_steps: int | None = None,
+                max_memory: float | None = None) -> None:
     """Simulate one case at one speed until the guideway response is steady.
 
     The case is CASE.toml, or --preset, or (neither given) the shipped default case: preset
@@ -166,7 +179,8 @@ def run_command(case_file: Path | None, preset: str | None, n_cars: int | None,
     given = {k: v for k, v in (("n_cars", n_cars), ("n_magnets", n_magnets),
                                ("guideway", guideway), ("n_modes", n_modes),
                                ("damping_ratio", damping_ratio), ("dt", dt), ("speed", speed),
-                               ("speed_ratio", speed_ratio), ("coupling", coupling))
+                               ("speed_ratio", speed_ratio), ("coupling", coupling),
+                               ("max_steps", max_steps), ("max_memory", max_memory))
              if v is not None}
     check_case_source(case_file, preset)
     if speed is not None and speed_ratio is not None:
@@ -182,15 +196,29 @@ def run_command(case_file: Path | None, preset: str | None, n_cars: int | None,
     case, label = load_cli_case(case_file, preset, given, n_cars=n_cars, n_magnets=n_magnets,
                                 guideway=guideway, n_modes=n_modes,
                                 damping_ratio=damping_ratio)
+    names = option_names(given, {**OPTION_NAMES, **BUDGET_OPTIONS})
+    budgets = {k: given[k] for k in BUDGET_OPTIONS if k in given}
+    if budgets:
+        try:
+            case = case.with_solver(**budgets)
+        except ParameterError as exc:
+            raise exc.renamed(names) from None
     if out is not None:
         prepare_out(out)
     show_bar = not as_json and sys.stderr.isatty()
     try:
-        with _progress(show_bar, case.solver.max_units) as callback:
+        with _progress(show_bar, case.solver.max_units) as callback, \
+                warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", LagWarning)
             result = simulate(case, speed=speed, speed_ratio=speed_ratio, coupling=coupling,
                               dt=dt, progress=callback)
     except ParameterError as exc:
-        raise exc.renamed(option_names(given)) from None
+        raise exc.renamed(names) from None
+    for w in caught:  # the library's warnings, one line each
+        if issubclass(w.category, LagWarning):
+            warn(str(w.message))
+        else:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
     if not result.steady_state:
         warn(f"steady state not reached within {case.solver.max_units} units "
              "(solver.max_units); the last unit is reported")
