@@ -328,8 +328,8 @@ def lag_warning(case, step: StepChoice, scheme) -> str | None:
     if lag <= LAG_LIMIT:
         return None
     return (f"coupling {scheme.name!r}: the one-step lag of the interface force is not small "
-            f"(omega_c dt = {lag:.3g} > {LAG_LIMIT:g}, omega_c = sqrt(k_p (1/m_p + 2/(m L))) = "
-            f"{w_c:.3g} rad/s with primary_stiffness = {veh.primary_stiffness:g} N/m, dt = "
+            f"(omega_c dt = {lag:.3g} > {LAG_LIMIT:g}, omega_c = sqrt(k_p (1/m_p + 2 n/(m L)))"
+            f" = {w_c:.3g} rad/s with primary_stiffness = {veh.primary_stiffness:g} N/m, dt = "
             f"{step.dt:.3g} s): the result may be wrong; use coupling 'iterated' or 'coupled', "
             f"or a smaller dt")
 
