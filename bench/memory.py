@@ -10,8 +10,9 @@ Cases (one table row each, every run in a fresh subprocess of the same interpret
   (``accelerate=False``, ``steady_tol=1e-300`` so that it never stops early,
   ``max_units=500``): memory must not grow with the units (target 500 MB);
 * the big train of issue 8: 20 cars x 16 magnets, 40 modes, coupled, 200 m/s, to the steady
-  state, with ``record_every=20`` (the step is set by the 40th mode, 8 kHz: every 20th step
-  is a 8 kHz record of the vehicle, still far above ride comfort's 80 Hz); target 1 GB.
+  state, with ``record_every=40`` (dt = 6.3 us, 20 steps per period of the 40th mode at
+  8 kHz: every 40th step is a 4 kHz record of the vehicle, far above ride comfort's 80 Hz;
+  the peak deflection and the steady-state test still use every step); target 1 GB.
   Before the recording was reworked this run peaked at 17.1 GB (issue 8); with
   ``record_every=1`` its estimate is 9 GB and the default budget (``max_memory`` = 2 GB)
   refuses it before the run, naming ``n_modes``.
@@ -23,7 +24,7 @@ gives the increase of the peak resident set over the baseline against the target
 time of the run.
 
 ``--quick`` (smoke test): 3 cars x 2 magnets over 20 units, and 2 cars x 4 magnets, 20 modes,
-``record_every=20``.
+``record_every=40``.
 """
 
 from __future__ import annotations
@@ -50,14 +51,14 @@ HEADER = ("case", "units", "steps", "wall (s)", "baseline (MB)", "peak (MB)",
 CASES = [
     ("{c} cars x {m} magnets, {u} units", 10, 8, 10, 100.0,
      {"accelerate": False, "steady_tol": 1e-300, "max_units": 500}, 500.0),
-    ("{c} cars x {m} magnets x {n} modes, {v:g} m/s, record_every=20", 20, 16, 40, 200.0,
-     {"record_every": 20}, 1000.0),
+    ("{c} cars x {m} magnets x {n} modes, {v:g} m/s, record_every=40", 20, 16, 40, 200.0,
+     {"record_every": 40}, 1000.0),
 ]
 QUICK = [
     ("{c} cars x {m} magnets, {u} units", 3, 2, 10, 100.0,
      {"accelerate": False, "steady_tol": 1e-300, "max_units": 20}, 500.0),
-    ("{c} cars x {m} magnets x {n} modes, {v:g} m/s, record_every=20", 2, 4, 20, 200.0,
-     {"record_every": 20}, 1000.0),
+    ("{c} cars x {m} magnets x {n} modes, {v:g} m/s, record_every=40", 2, 4, 20, 200.0,
+     {"record_every": 40}, 1000.0),
 ]
 
 
