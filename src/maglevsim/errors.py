@@ -23,6 +23,7 @@ __all__ = [
     "MaglevsimError",
     "ParameterError",
     "SimulationDiverged",
+    "BudgetExceeded",
     "check_positive",
     "check_nonnegative",
     "check_range",
@@ -387,3 +388,8 @@ def check_path(name: str, value: object, allowed: str) -> object:
     if isinstance(value, os.PathLike) or (isinstance(value, str) and value):
         return value
     raise ParameterError(name, brief(value), allowed)
+
+
+class BudgetExceeded(ParameterError):
+    """A run would exceed its budget of steps or memory (:mod:`maglevsim.budget`); raised
+    before the run, naming the parameter that drives the cost."""

@@ -2,16 +2,24 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 
 import numpy as np
 
+from . import budget
 from .case import Case
 from .errors import ParameterError, check_callable, check_instance, check_positive
+from .params import PLAUSIBLE, check_plausible
 from .results import Result, SolverInfo, run_message
 from .solver import System, choose_step, get_scheme, run_steady, slots_needed
 
-__all__ = ["simulate", "resolve_speed", "check_case"]
+__all__ = ["simulate", "resolve_speed", "check_case", "LagWarning"]
+
+
+class LagWarning(UserWarning):
+    """A one-pass partitioned scheme is used where its one-step lag is not small
+    (:func:`maglevsim.budget.lag_warning`)."""
 
 
 def check_case(case: object) -> Case:
@@ -26,8 +34,34 @@ def resolve_speed(case: Case, speed: float | None, speed_ratio: float | None) ->
     if (speed is None) == (speed_ratio is None):
         raise ParameterError("speed", speed, "exactly one of speed (m/s) or speed_ratio (v/v_c)")
     if speed is not None:
-        return check_positive("speed", speed)
-    return check_positive("speed_ratio", speed_ratio) * case.guideway.critical_speed
+        return check_plausible("speed", check_positive("speed", speed))
+    v = check_positive("speed_ratio", speed_ratio) * case.guideway.critical_speed
+    try:
+        return check_plausible("speed", v)
+    except ParameterError:
+        rng = PLAUSIBLE["speed"]
+        raise ParameterError(
+            "speed_ratio", speed_ratio,
+            f"a ratio giving a plausible speed: {speed_ratio:g} x v_c = {v:.4g} m/s is outside "
+            f"[{rng.lo:g}, {rng.hi:g}] m/s ({rng.reason}); v_c = "
+            f"{case.guideway.critical_speed:.4g} m/s") from None
+
+
+def _joined(records: list, name: str) -> np.ndarray:
+    """The field ``name`` of the kept unit periods, joined along time, time last (a transposed
+    view, as ``np.concatenate(...).T``); each record's array is dropped once copied, so the
+    peak is the records plus one unit period, not twice the records."""
+    first = getattr(records[0], name)
+    out = np.empty((sum(getattr(r, name).shape[0] for r in records), first.shape[1]))
+    del first
+    k = 0
+    for r in records:
+        part = getattr(r, name)
+        out[k:k + part.shape[0]] = part
+        k += part.shape[0]
+        setattr(r, name, None)
+        del part
+    return out.T
 
 
 def simulate(case: Case, speed: float | None = None, *, speed_ratio: float | None = None,
@@ -76,24 +110,37 @@ def simulate(case: Case, speed: float | None = None, *, speed_ratio: float | Non
     if dt is not None:
         check_positive("dt", dt)
     step_dt = dt if dt is not None else settings.dt
+    budget.check_setup(case)  # before any matrix is built
     system = System(case.vehicle, case.guideway, slots_needed(case.vehicle, case.guideway))
     step = choose_step(system, v, dt=step_dt, convective=settings.convective,
                        coupled=scheme.guideway_sees_vehicle)
+    # steps and memory against the budgets, before anything is integrated or recorded
+    budget.check_run(case, step, v, dt_given=step_dt is not None,
+                     speed_name="speed" if speed is not None else "speed_ratio")
+    lag = budget.lag_warning(case, step, scheme)
+    if lag is not None:
+        warnings.warn(lag, LagWarning, stacklevel=2)
     gw = case.guideway
     obs = gw.observation_points
     raw = run_steady(system, v, scheme, step, settings, obs, progress=progress)
+    every = raw.record_every
     ch = raw.chunks
-    n = sum(c.y.shape[0] for c in ch)
-    time = raw.t0 + np.arange(n) * step.dt
-    y = np.concatenate([c.y for c in ch]).T
-    yd = np.concatenate([c.yd for c in ch]).T
-    ydd = np.concatenate([c.ydd for c in ch]).T
-    force = np.concatenate([c.force for c in ch]).T
-    u = np.concatenate([c.u for c in ch]).T
-    q_pass = np.concatenate([c.q[:, raw.unit_slot, :] for c in ch[-raw.n_window:]]).T
-    t_rel = raw.t0 + n * step.dt
-    unit_time = np.concatenate([time[time.size - q_pass.shape[1]:],
-                                t_rel + np.arange(raw.unit_modal_decay.shape[1]) * step.dt])
+    n = sum(c.y.shape[0] for c in ch)  # steps kept
+    n_run = len(ch) * step.steps_per_unit  # steps of the kept unit periods
+    if every == 1:
+        time = raw.t0 + np.arange(n) * step.dt
+    else:
+        time = raw.t0 + (raw.first_offset + np.arange(n) * every) * step.dt
+    y, yd, ydd, force, u = (_joined(ch, name) for name in ("y", "yd", "ydd", "force", "u"))
+    q_pass = raw.unit_q.T
+    t_rel = raw.t0 + n_run * step.dt
+    n_decay = raw.unit_modal_decay.shape[1]
+    if every == 1:
+        decay_time = t_rel + np.arange(n_decay) * step.dt
+    else:
+        d0 = (-(raw.units_simulated * step.steps_per_unit)) % every
+        decay_time = t_rel + (d0 + np.arange(n_decay) * every) * step.dt
+    unit_time = np.concatenate([time[time.size - q_pass.shape[1]:], decay_time])
     unit_modal = np.concatenate([q_pass, raw.unit_modal_decay], axis=1)
     y_m = gw.static_midspan_deflection(case.vehicle.weight)
     peak = raw.unit_peaks[-1]
