@@ -13,7 +13,8 @@ steps, steps per unit x ``max_units``: hours of computing for a large train) and
 preset and the paper's studies, small enough to stop a typo before it asks for terabytes.
 
 The memory estimate (:func:`estimate`) counts what :func:`maglevsim.solver.run_steady` and
-:func:`simulate` allocate, array by array: one recycled history buffer of a unit period, the
+:func:`simulate` allocate, array by array: one recycled history buffer (a unit period, or
+pieces of it within ``solver.steady.HISTORY_BUFFER_BYTES``), the
 vehicle's histories of the kept unit periods (the reported passage, ``1 + ceil(D / L_u)``
 periods, or ``max_units`` with ``keep_history``), the modal histories of the units still on
 the guideway, the Result's copies, the shape table and the free-vibration samples of a
@@ -31,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import BudgetExceeded
+from .solver.steady import piece_steps
 from .solver.system import MAX_TABLE_ROWS, slots_needed, units_behind
 from .solver.timestep import SCAN_POSITIONS, StepChoice
 
@@ -135,10 +137,11 @@ def estimate(case, step: StepChoice, speed: float, n_extra: int = 0,
     kept = -(-n // every)  # kept steps of one unit period
     n_keep = st.max_units if st.keep_history else n_window
     vehicle_width = 3 * nv + 2 * nmag
-    buffer = n * (3 * nv + 2 * ns * nm + 2 * nmag + 1 + n_extra + 3 * ns * n_probes)
+    piece = piece_steps(nv, ns * nm, nmag, n_extra, ns * n_probes, n)  # steps per call
+    buffer = piece * (3 * nv + 2 * ns * nm + 2 * nmag + 1 + n_extra + 3 * ns * n_probes)
     records = n_keep * kept * vehicle_width
     unit_q = (n_window * (n_window + 1) // 2) * kept * nm  # per unit still on the guideway
-    obs = 2 * n * ns * gw.n_spans  # the observation points' deflections of one call
+    obs = 2 * piece * ns * gw.n_spans  # the observation points' deflections of one call
     n_decay = _decay_samples(gw, step.dt)
     decay = 6 * n_decay * nm  # basis (3), samples, their join, the Result's copy
     table = 2 * (2 * n + 1) * (-(-nm // 4) * 4) if 2 * n <= MAX_TABLE_ROWS else 0

@@ -75,12 +75,6 @@ class Record:
     u: np.ndarray | None
 
 
-def _kept(a: np.ndarray, start: int, every: int) -> np.ndarray:
-    """A copy of the rows of ``a`` (a chunk starting at absolute step ``start``) whose absolute
-    step index is a multiple of ``every``."""
-    return a[(-start) % every::every].copy()
-
-
 @dataclass
 class SteadyRun:
     """What the driver hands to :class:`maglevsim.results.Result` (raw arrays, SI).
@@ -153,8 +147,8 @@ def advance_chunk(system: System, scheme: Scheme | str, n_steps: int, dt: float,
     shapes evaluated at them); ``q`` has shape (n_slots, n_modes). ``model`` is the run's
     :class:`~.model.Model` (:func:`~.model.build_model`; built here with the no-op extensions
     when not given). ``kernel`` picks the compiled core (:func:`select_kernel`). ``out``: a
-    chunk of at least ``n_steps`` steps whose arrays are reused for the histories (the driver
-    recycles the chunks that left its window: no new pages per unit). Returns the
+    chunk of at least ``n_steps`` steps whose arrays (their first ``n_steps`` rows) are reused
+    for the histories (the driver recycles one buffer: no new pages per call). Returns the
     :class:`Chunk` and the number of steps completed (fewer than ``n_steps`` if the state
     became non-finite).
     """
@@ -169,10 +163,11 @@ def advance_chunk(system: System, scheme: Scheme | str, n_steps: int, dt: float,
                 vehicle_arrays=system.vehicle_model, guideway_arrays=system.guideway_model)
     nv, (ns, nm), nmag = y.size, q.shape, system.vehicle.n_magnets_total
     e = np.zeros(nmag * model.extra.per_magnet) if e is None else e
-    if out is not None and out.y.shape[0] == n_steps and out.e.shape[1] == e.size \
+    if out is not None and out.y.shape[0] >= n_steps and out.e.shape[1] == e.size \
             and out.probe.shape[2] == model.probes.n:
-        h = History(out.y, out.yd, out.ydd, out.q, out.qd, out.force, out.u, out.passes, out.e,
-                    out.probe)
+        k = n_steps  # leading rows of each buffer: still C-contiguous
+        h = History(out.y[:k], out.yd[:k], out.ydd[:k], out.q[:k], out.qd[:k], out.force[:k],
+                    out.u[:k], out.passes[:k], out.e[:k], out.probe[:k])
     else:
         h = new_history(n_steps, nv, ns, nm, nmag, e.size, model.probes.n)
     if accel == 0.0:
@@ -206,6 +201,25 @@ def select_kernel(model: Model, kernel: str = "auto"):
     if kernel == "scalar" or not passive:
         return rk4.advance
     return vector.advance_model
+
+
+#: bytes of the recycled history buffer above which a unit period is integrated in pieces
+#: (a judgement: a few times the last-level cache of a small machine, far below its memory)
+HISTORY_BUFFER_BYTES = 64 * 2**20
+
+
+def piece_steps(n_vehicle: int, n_modal: int, n_magnets: int, n_extra: int, n_probe: int,
+                steps_per_unit: int, limit: int | None = None) -> int:
+    """Steps per kernel call so that the history buffer stays within ``limit`` bytes: the
+    whole unit period when it fits (every preset), else the most that fit (at least 1).
+
+    A piece boundary changes nothing on aligned steps (the shapes come from the half-step
+    table); with shapes evaluated at float positions the positions of a later piece are
+    ``x0' + v dt i`` instead of ``x0 + v dt (i + k0)``: a round-off difference.
+    """
+    limit = HISTORY_BUFFER_BYTES if limit is None else limit
+    per_step = 8 * (3 * n_vehicle + 2 * n_modal + 2 * n_magnets + n_extra + 3 * n_probe + 1)
+    return max(1, min(steps_per_unit, limit // per_step))
 
 
 _ANDERSON_MEMORY = 30
@@ -276,6 +290,8 @@ def run_steady(system: System, speed: float, scheme: Scheme | str, step: StepCho
     # it is the last one released, whose record is complete at its release).
     window: deque[Record] = deque()
     buf: Chunk | None = None
+    nmag = veh.n_magnets_total
+    piece = piece_steps(nv, ns * nm, nmag, e.size, model.probes.n * ns, n)
     unit_rec: dict[int, list[np.ndarray]] = {}
     last_q: list[np.ndarray] = []
     slot_max = np.zeros((ns, phi_obs.shape[0]))
@@ -294,28 +310,45 @@ def run_steady(system: System, speed: float, scheme: Scheme | str, step: StepCho
     last_unit = -1
     b = 0
     while b < settings.max_units:
-        ch, done = advance_chunk(system, sch, n, dt, b * Lu, speed, y, yd, q, qd, model=model,
-                                 e=e, kernel=settings.kernel, out=buf)
-        buf = ch
-        steps += n
-        if done < n or not all(np.isfinite(a).all() and np.abs(a).max(initial=0.0) < _RUNAWAY
-                               for a in (y, yd, q, qd)):
-            raise SimulationDiverged(
-                f"the integration diverged in unit {b} at speed {speed:g} m/s with dt={dt:.4g} s "
-                f"(state became non-finite); try a smaller dt or fewer modes")
-        passes_total += int(ch.passes.sum())
-        passes_max = max(passes_max, int(ch.passes.max()))
-        start = b * n  # absolute index of this call's first step
-        window.append(Record(y=_kept(ch.y, start, every), yd=_kept(ch.yd, start, every),
-                             ydd=_kept(ch.ydd, start, every),
-                             force=_kept(ch.force, start, every),
-                             u=_kept(ch.u, start, every)))
+        # the unit period, in pieces of at most `piece` steps (one piece but for big trains)
+        start = b * n  # absolute index of this unit's first step
+        nk = len(range((-start) % every, n, every))  # its kept steps
+        rec = Record(y=np.empty((nk, nv)), yd=np.empty((nk, nv)), ydd=np.empty((nk, nv)),
+                     force=np.empty((nk, nmag)), u=np.empty((nk, nmag)))
+        uq = {unit: np.empty((nk, nm)) for unit in range(released, b + 1)}
+        k0 = 0  # steps of the unit done
+        r0 = 0  # kept rows written
+        while k0 < n:
+            m = min(piece, n - k0)
+            ch, done = advance_chunk(system, sch, m, dt, b * Lu + k0 * (speed * dt), speed, y,
+                                     yd, q, qd, model=model, e=e, kernel=settings.kernel,
+                                     out=buf)
+            if buf is None:
+                buf = ch
+            steps += m
+            if done < m or not all(np.isfinite(a).all()
+                                   and np.abs(a).max(initial=0.0) < _RUNAWAY
+                                   for a in (y, yd, q, qd)):
+                raise SimulationDiverged(
+                    f"the integration diverged in unit {b} at speed {speed:g} m/s with "
+                    f"dt={dt:.4g} s (state became non-finite); try a smaller dt or fewer modes")
+            passes_total += int(ch.passes.sum())
+            passes_max = max(passes_max, int(ch.passes.max()))
+            kept = slice((-(start + k0)) % every, m, every)
+            cnt = len(range(*kept.indices(m)))
+            for name in ("y", "yd", "ydd", "force", "u"):
+                getattr(rec, name)[r0:r0 + cnt] = getattr(ch, name)[kept]
+            for unit, arr in uq.items():
+                arr[r0:r0 + cnt] = ch.q[kept, unit % ns, :]
+            w_obs = np.einsum("tsn,on->tso", ch.q, phi_obs)
+            slot_max = np.maximum(slot_max, np.abs(w_obs).max(axis=0))
+            r0 += cnt
+            k0 += m
+        window.append(rec)
         if not settings.keep_history and len(window) > n_window:
             window.popleft()
-        for unit in range(released, b + 1):  # the units on the guideway in this call
-            unit_rec.setdefault(unit, []).append(_kept(ch.q[:, unit % ns, :], start, every))
-        w_obs = np.einsum("tsn,on->tso", ch.q, phi_obs)
-        slot_max = np.maximum(slot_max, np.abs(w_obs).max(axis=0))
+        for unit, arr in uq.items():  # the units on the guideway in this period
+            unit_rec.setdefault(unit, []).append(arr)
         b += 1
         # release the units the rear magnet has left by boundary b
         x_rear = b * Lu - veh.length_loaded
@@ -386,5 +419,5 @@ def run_steady(system: System, speed: float, scheme: Scheme | str, step: StepCho
     )
 
 
-__all__ = ["run_steady", "advance_chunk", "select_kernel", "is_passive", "SteadyRun", "Chunk",
-           "Record"]
+__all__ = ["run_steady", "advance_chunk", "select_kernel", "is_passive", "piece_steps",
+           "HISTORY_BUFFER_BYTES", "SteadyRun", "Chunk", "Record"]
