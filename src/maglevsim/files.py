@@ -9,7 +9,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import IO
 
-__all__ = ["atomic_write", "atomic_path"]
+__all__ = ["atomic_write", "atomic_path", "request_fast_exit", "fast_exit_requested"]
 
 
 def _named(exc: OSError, path: Path) -> OSError:
@@ -71,3 +71,20 @@ def atomic_write(path: str | os.PathLike,
         fh.flush()
         os.fsync(fh.fileno())
     return Path(path)
+
+
+_FAST_EXIT = False
+
+
+def request_fast_exit() -> None:
+    """Note that a library's state is unsafe to tear down (an HDF5 file whose writes failed:
+    closing it at interpreter exit can crash the process). The command-line entry point then
+    ends with ``os._exit`` after flushing its output, instead of the interpreter's cleanup;
+    the Python API is unaffected."""
+    global _FAST_EXIT
+    _FAST_EXIT = True
+
+
+def fast_exit_requested() -> bool:
+    """Whether :func:`request_fast_exit` was called in this process."""
+    return _FAST_EXIT

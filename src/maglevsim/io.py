@@ -47,7 +47,9 @@ True
 
 from __future__ import annotations
 
+import errno
 import gc
+import io as _io
 import json
 import math
 import os
@@ -63,7 +65,7 @@ import xarray as xr
 from . import __version__, schema
 from .config import case_from_dict, case_to_toml
 from .errors import MISSING, ParameterError, Shown
-from .files import atomic_path
+from .files import atomic_path, request_fast_exit
 from .results import Result, SolverInfo, run_message
 from .sweep import SweepResult
 
@@ -446,8 +448,36 @@ def save(obj: Result | SweepResult, path: str | os.PathLike) -> Path:
     path = Path(path)
     ds = to_xarray(obj)
     with atomic_path(path) as tmp:
-        ds.to_netcdf(tmp, engine=ENGINE)
+        _write_netcdf(ds, tmp)
     return path
+
+
+def _write_netcdf(ds, tmp) -> None:
+    """``ds.to_netcdf(tmp)``; a failed write (disk full, file too large) is one OSError.
+
+    HDF5 can crash the process (SIGSEGV) when it frees the objects of a file whose writes
+    failed, and h5py prints tracebacks of failed frees on stderr. So the failed write's objects
+    are kept alive (with the original exception, in ``_FAILED_WRITES``), the error is raised
+    again as one OSError without them, and the CLI ends without the interpreter's teardown
+    (:func:`maglevsim.files.request_fast_exit`).
+    """
+    hook, stderr = sys.unraisablehook, sys.stderr
+    sys.unraisablehook = lambda _unraisable: None
+    sys.stderr = _io.StringIO()  # h5py prints the tracebacks of failed frees here
+    try:
+        ds.to_netcdf(tmp, engine=ENGINE)
+    except Exception as exc:  # noqa: BLE001 - re-raised as one OSError
+        request_fast_exit()
+        _FAILED_WRITES.append(exc)  # its traceback holds the file's objects: never freed
+        if isinstance(exc, OSError) and exc.errno is not None:
+            raise OSError(exc.errno, exc.strerror or str(exc)) from None
+        raise OSError(errno.EIO, str(exc) or type(exc).__name__) from None
+    finally:
+        sys.unraisablehook, sys.stderr = hook, stderr
+
+
+#: the exceptions of failed netCDF writes, kept so that their HDF5 objects are never freed
+_FAILED_WRITES: list[BaseException] = []
 
 
 def _read_quietly(p: Path) -> tuple[xr.Dataset | None, str | None]:

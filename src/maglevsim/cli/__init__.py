@@ -16,6 +16,7 @@ diverges exits with code 1.
 from __future__ import annotations
 
 import os
+import sys
 
 import click
 
@@ -48,4 +49,17 @@ for _command in (run_command, presets_command, sweep_command, plot_command, exam
 def main(argv: list[str] | None = None) -> None:
     """Entry point of the ``maglevsim`` command (exits the process)."""
     os.environ.setdefault("MPLBACKEND", "Agg")  # files only: never open a window
-    cli.main(args=argv, prog_name="maglevsim")
+    try:
+        cli.main(args=argv, prog_name="maglevsim")
+    except SystemExit as exc:
+        from ..files import fast_exit_requested
+
+        if fast_exit_requested():  # a failed HDF5 write: skip the teardown that can crash
+            for stream in (sys.stdout, sys.stderr):
+                try:
+                    stream.flush()
+                except Exception:  # noqa: BLE001 - the exit code is what matters now
+                    pass
+            code = exc.code
+            os._exit(code if isinstance(code, int) else (0 if code is None else 1))
+        raise
