@@ -12,7 +12,8 @@ Cases (one table row each, every run in a fresh subprocess of the same interpret
 * the big train of issue 8: 20 cars x 16 magnets, 40 modes, coupled, 200 m/s, to the steady
   state, with ``record_every=40`` (dt = 6.3 us, 20 steps per period of the 40th mode at
   8 kHz: every 40th step is a 4 kHz record of the vehicle, far above ride comfort's 80 Hz;
-  the peak deflection and the steady-state test still use every step); target 1 GB.
+  the peak deflection and the steady-state test still use every step; unit periods in pieces
+  of a 64 MiB history buffer); target 1 GB.
   Before the recording was reworked this run peaked at 17.1 GB (issue 8); with
   ``record_every=1`` its estimate is 9 GB and the default budget (``max_memory`` = 2 GB)
   refuses it before the run, naming ``n_modes``.
