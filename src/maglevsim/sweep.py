@@ -645,6 +645,48 @@ def _worker_init(parent: int | None = None, deathsig: bool = False) -> None:
     threadpool_limits(limits=1)
 
 
+_GUARD_FIX = ("1, or guard the script's top level with `if __name__ == \"__main__\":` "
+              "(the spawned worker processes import the main script again)")
+
+
+def _check_main_guard(workers: int) -> None:
+    """Refuse ``workers > 1`` from a main script's unguarded top level, before any process
+    starts: every spawned worker would import the script again and run the sweep again.
+
+    Two cases: this process is a spawned child importing the main script (the call is in
+    ``__mp_main__``, or multiprocessing is still bootstrapping), or the call comes from the
+    top-level code of the ``__main__`` file outside an ``if __name__ == "__main__":`` block.
+    """
+    import multiprocessing
+
+    frames = []
+    frame = sys._getframe(2)
+    while frame is not None:
+        frames.append(frame)
+        frame = frame.f_back
+    if (getattr(multiprocessing.current_process(), "_inheriting", False)
+            or any(f.f_globals.get("__name__") == "__mp_main__" for f in frames)):
+        raise ParameterError("workers", workers, _GUARD_FIX)
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    top = [f for f in frames if f.f_code.co_name == "<module>" and main is not None
+           and f.f_globals is vars(main)]
+    if not path or not top:
+        return
+    import ast
+
+    try:
+        tree = ast.parse(Path(path).read_bytes())
+    except (OSError, SyntaxError, ValueError):
+        return
+    line = top[-1].f_lineno
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.If) and "__name__" in ast.unparse(node.test) and node.body
+                and node.body[0].lineno <= line <= (node.body[-1].end_lineno or line)):
+            return
+    raise ParameterError("workers", workers, _GUARD_FIX)
+
+
 def _pool(workers: int):
     """A process pool of ``workers`` (spawn) kept for later sweeps of this process.
 
@@ -797,6 +839,8 @@ def sweep(case: Case, speed: Sequence[float] | np.ndarray | None = None, *,
     if scheduler == "processes" and address is not None:
         raise ParameterError("address", str(address), "None unless scheduler='dask'")
     _check_metrics(metrics, workers, scheduler)
+    if scheduler == "processes" and workers > 1:
+        _check_main_guard(workers)
     directory = _checkpoint_dir(checkpoint) if checkpoint is not None else None
 
     keys = [point_key(case, coupling, float(v), metrics) for v in speeds]
