@@ -41,6 +41,8 @@ __all__ = ["Spectrum", "psd", "Bands", "third_octave_bands", "band_mean_squares"
            "comfort_summary"]
 
 CRITERIA_DIR = Path(__file__).parent / "data" / "criteria"
+#: the criterion file format, shipped in the package beside the criteria
+CRITERIA_README = CRITERIA_DIR / "README.md"
 _PSD_UNITS = {"g^2/Hz": 1.0, "(m/s^2)^2/Hz": GRAVITY**-2}      # factor to g^2/Hz
 _RMS_UNITS = {"m/s^2": 1.0, "g": GRAVITY}                      # factor to m/s^2
 _ALIASES = {"iso2631": "iso2631-comfort"}
@@ -460,8 +462,7 @@ _UTACV_MISSING = (
     "a shipped criterion or the path of a criterion CSV file. The UTACV (Urban Tracked Air "
     "Cushion Vehicle) PSD ride-comfort curve is not shipped: no public source for its "
     "breakpoints was found, and maglevsim does not invent them. If you have a citable source, "
-    "write the curve as a CSV file (format: help(maglevsim.comfort.load_criterion)) and "
-    "load it by path")
+    f"write the curve as a CSV file (format: {CRITERIA_README}) and load it by path")
 
 
 def list_criteria() -> list[str]:
@@ -501,7 +502,8 @@ def load_criterion(name_or_path) -> Criterion:
             close = difflib.get_close_matches(name, known, n=1)
             hint = f" (did you mean {close[0]!r}?)" if close else ""
             raise ParameterError("criterion", text, "one of " + ", ".join(map(repr, known))
-                                 + " or the path of a criterion CSV file" + hint)
+                                 + " or the path of a criterion CSV file" + hint
+                                 + f" (format: {CRITERIA_README})")
     if not path.is_file():
         raise CriterionFileError(path, "no such file")
     return _parse_criterion(path)
@@ -509,7 +511,7 @@ def load_criterion(name_or_path) -> Criterion:
 
 def _parse_criterion(path: Path) -> Criterion:
     def bad(problem):
-        return CriterionFileError(path, problem)
+        return CriterionFileError(path, f"{problem} (format: {CRITERIA_README})")
 
     def num(n, cell):
         try:

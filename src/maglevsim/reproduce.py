@@ -217,7 +217,7 @@ def _criterion():
     except ParameterError:
         return None, ("The UTACV PSD curve is not shipped: no public source for its "
                       "breakpoints was found, and maglevsim does not invent them "
-                      "(src/maglevsim/data/criteria/README.md).")
+                      f"({comfort.CRITERIA_README}).")
 
 
 def check_claims(study: Study) -> list[Claim]:
