@@ -33,5 +33,9 @@ bench: $(VENV)/.installed
 lint: $(VENV)/.installed
 	$(VENV)/bin/ruff check src tests bench
 
+.PHONY: typecheck
+typecheck: $(VENV)/.installed
+	$(PY) -m mypy src
+
 clean:
 	rm -rf $(VENV) $(OUT) .numba_cache .pytest_cache

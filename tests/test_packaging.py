@@ -68,3 +68,19 @@ def test_wheel_contents(tmp_path):
     for name in DATA:
         assert f"maglevsim/{name}" in names, name
     assert any(re.fullmatch(r"maglevsim-[^/]+\.dist-info/licenses/LICENSE", n) for n in names)
+
+
+def test_result_declares_solver_fields_for_type_checkers():
+    """Result reads SolverInfo's fields through properties set after the class; its
+    ``if TYPE_CHECKING:`` block must name the same fields (mypy sees only that)."""
+    import ast
+
+    from maglevsim import results, schema
+
+    tree = ast.parse(Path(results.__file__).read_text(encoding="utf-8"))
+    (cls,) = [n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Result"]
+    (block,) = [n for n in cls.body if isinstance(n, ast.If)
+                and ast.unparse(n.test) == "TYPE_CHECKING"]
+    declared = [n.target.id for n in block.body
+                if isinstance(n, ast.AnnAssign) and isinstance(n.target, ast.Name)]
+    assert declared == [f.name for f in schema.SOLVER_FIELDS]

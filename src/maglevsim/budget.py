@@ -223,7 +223,7 @@ def _step_driver(case, step: StepChoice, speed: float, dt_given: bool,
                 f"automatic step or give a larger one")
     w_max = float(gw.modes.freq_rad.max())
     rates = _rates(case)
-    elem = max(rates, key=rates.get)
+    elem = max(rates, key=rates.__getitem__)
     mass = "magnet_mass" if not elem.startswith("intercar") else "car_body_mass"
     if step.criterion == "unit crossing":
         return (speed_name, speed, f"the speed {speed:g} m/s (the step is 1/200 of a unit "
@@ -292,7 +292,7 @@ def check_run(case, step: StepChoice, speed: float, *, dt_given: bool = False,
             f"{speed:g} m/s) and {est.total_steps:.3g} steps for max_units = {st.max_units}; "
             f"the step is set by {words} (or raise solver.max_steps)")
     if est.record_bytes > st.max_memory:
-        big = max(est.parts, key=est.parts.get)
+        big = max(est.parts, key=est.parts.__getitem__)
         name, value, words = _step_driver(case, step, speed, dt_given, speed_name)
         if est.steps_per_unit <= 10 * 200 and not st.keep_history:
             veh = case.vehicle

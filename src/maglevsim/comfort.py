@@ -27,6 +27,7 @@ import math
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from scipy import signal as _sig
@@ -550,8 +551,9 @@ def _parse_criterion(path: Path) -> Criterion:
     for n, cells in data:
         if len(cells) != len(cols):
             raise bad(f"line {n}: expected {len(cols)} values")
-    common = dict(name=head.get("name") or path.stem, units=units, source=head["source"],
-                  kind=kind, description=head.get("description", ""), path=str(path))
+    common: dict[str, Any] = dict(
+        name=head.get("name") or path.stem, units=units, source=head["source"], kind=kind,
+        description=head.get("description", ""), path=str(path))
     if kind == "psd":
         freq, limit = (np.array([num(n, c[j]) for n, c in data]) for j in (0, 1))
         for (n, _), f, lim in zip(data, freq, limit, strict=True):

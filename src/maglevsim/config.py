@@ -60,7 +60,7 @@ import re
 import tomllib
 from importlib import resources
 from pathlib import Path
-from typing import Any, Literal, get_args, get_origin
+from typing import TYPE_CHECKING, Any, Literal, get_args, get_origin
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, field_validator
@@ -99,6 +99,9 @@ class _Table(BaseModel):
         """The entries given (not ``None``), as plain Python values."""
         return {k: v for k, v in self.model_dump().items() if v is not None}
 
+    if TYPE_CHECKING:  # the fields are generated from the parameter tables (_table_model)
+        def __getattr__(self, name: str) -> Any: ...
+
 
 def _annotation(p: Param) -> Any:
     """The strict pydantic type of a parameter's case-file entry (``None``: not given)."""
@@ -118,27 +121,35 @@ def _table_model(name: str, table: dict[str, Param], doc: str) -> type[_Table]:
     The model checks keys and types only; the values' ranges are checked by the constructors
     (:func:`maglevsim.params.check_fields`), with the same words (``Field.description``).
     """
-    fields = {p.name: (_annotation(p), Field(None, title=p.doc, description=p.allowed))
-              for p in table.values()}
+    fields: dict[str, Any] = {p.name: (_annotation(p), Field(None, title=p.doc,
+                                                             description=p.allowed))
+                              for p in table.values()}
     lists = [p.name for p in table.values() if p.kind == "floats"]
-    validators = ({"_tuple_to_list": field_validator(*lists, mode="before")(_tuple_to_list)}
-                  if lists else {})
+    validators: dict[str, Any] = (
+        {"_tuple_to_list": field_validator(*lists, mode="before")(_tuple_to_list)}
+        if lists else {})
     return create_model(name, __base__=_Table, __module__=__name__, __doc__=doc,
                         __validators__=validators, **fields)
 
 
-VehicleTable = _table_model(
-    "VehicleTable", params.VEHICLE,
-    "The ``[vehicle]`` table: fields of :class:`maglevsim.Vehicle` (per-magnet values).")
-GuidewayTable = _table_model(
-    "GuidewayTable", params.GUIDEWAY,
-    "The ``[guideway]`` table: fields of :class:`maglevsim.Guideway`.")
-SolverTable = _table_model(
-    "SolverTable", params.SOLVER,
-    "The ``[solver]`` table: fields of :class:`maglevsim.SolverSettings`.")
-PresetOptions = _table_model(
-    "PresetOptions", params.PRESET_OPTIONS,
-    "The ``[preset_options]`` table: the shape arguments of the preset function.")
+if TYPE_CHECKING:  # generated at run time; to a type checker each is a _Table
+    VehicleTable = _Table
+    GuidewayTable = _Table
+    SolverTable = _Table
+    PresetOptions = _Table
+else:
+    VehicleTable = _table_model(
+        "VehicleTable", params.VEHICLE,
+        "The ``[vehicle]`` table: fields of :class:`maglevsim.Vehicle` (per-magnet values).")
+    GuidewayTable = _table_model(
+        "GuidewayTable", params.GUIDEWAY,
+        "The ``[guideway]`` table: fields of :class:`maglevsim.Guideway`.")
+    SolverTable = _table_model(
+        "SolverTable", params.SOLVER,
+        "The ``[solver]`` table: fields of :class:`maglevsim.SolverSettings`.")
+    PresetOptions = _table_model(
+        "PresetOptions", params.PRESET_OPTIONS,
+        "The ``[preset_options]`` table: the shape arguments of the preset function.")
 
 #: case-file table -> (its model, its parameters)
 _TABLES = {"vehicle": (VehicleTable, params.VEHICLE), "guideway": (GuidewayTable, params.GUIDEWAY),
@@ -149,7 +160,7 @@ class CaseFile(_Table):
     """A whole case file (top level)."""
 
     name: str | None = Field(None, description="a string")
-    preset: Literal[tuple(presets.PRESETS)] | None = Field(
+    preset: Literal[tuple(presets.PRESETS)] | None = Field(  # type: ignore[valid-type]
         None, description=choice_words(presets.PRESETS))
     preset_options: PresetOptions | None = Field(None, description="a table")
     vehicle: VehicleTable | None = Field(None, description="a table")

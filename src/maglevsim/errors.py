@@ -189,7 +189,7 @@ def _as_float(name: str, value: object, allowed: str | None) -> float:
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise ParameterError(name, brief(value), allowed)
     try:
-        x = float(value)  # type: ignore[arg-type]
+        x = float(value)
     except (TypeError, ValueError):
         raise ParameterError(name, value, allowed) from None
     if not math.isfinite(x):
@@ -266,7 +266,7 @@ def check_int(name: str, value: object, lo: int = 1, hi: int | None = None, *,
         isinstance(value, (float, np.floating)) and float(value).is_integer())
     if isinstance(value, (bool, np.bool_)) or not integral:
         raise ParameterError(name, brief(value), allowed)
-    n = int(value)
+    n = int(value)  # type: ignore[call-overload]  # an int or integral float: checked above
     if n < lo or (hi is not None and n > hi):
         raise ParameterError(name, value, allowed)
     return n
@@ -336,7 +336,7 @@ def check_callable(name: str, value: object, allowed: str, *,
                    optional: bool = True) -> Callable | None:
     """Return ``value`` if it is callable (or ``None`` if ``optional``), else raise."""
     if (value is None and optional) or callable(value):
-        return value  # type: ignore[return-value]
+        return value
     raise ParameterError(name, brief(value), allowed)
 
 

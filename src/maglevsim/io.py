@@ -256,8 +256,8 @@ def _check_var(f: schema.Field, ds: xr.Dataset) -> None:
     if name not in ds.variables:
         raise _fail(name, MISSING, f"a variable {name} over ({dims}) ({f.long_name})")
     var = ds.variables[name]
-    if sorted(var.dims) != sorted(f.dims):
-        raise _fail(name, Shown(f"<a variable over ({', '.join(var.dims)})>"),
+    if sorted(map(str, var.dims)) != sorted(f.dims):
+        raise _fail(name, Shown(f"<a variable over ({', '.join(map(str, var.dims))})>"),
                     f"a variable over ({dims})")
     values = np.asarray(var.values)
     if values.dtype.kind not in _KINDS[f.dtype] or (
@@ -342,7 +342,7 @@ def check_dataset(ds: xr.Dataset, case) -> None:
                             f"a variable extra_{name} over (speed, ...) (in extra_names)")
             if not var.dims or var.dims[0] != "speed" or var.dtype.kind not in "fiub":
                 raise _fail(f"extra_{name}",
-                            Shown(f"<{var.dtype} over ({', '.join(var.dims)})>"),
+                            Shown(f"<{var.dtype} over ({', '.join(map(str, var.dims))})>"),
                             "numbers over (speed, ...)")
 
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
@@ -151,6 +152,22 @@ class Result:
     unit_peaks: np.ndarray
     static_deflection: float
     solver: SolverInfo
+    if TYPE_CHECKING:  # SolverInfo's fields, read through to self.solver (below the class)
+        dt: ClassVar[float]
+        dt_criterion: ClassVar[str]
+        steps_per_unit: ClassVar[int]
+        dt_aligned: ClassVar[bool]
+        stability_limit: ClassVar[float]
+        n_slots: ClassVar[int]
+        units_simulated: ClassVar[int]
+        steady_state: ClassVar[bool]
+        message: ClassVar[str]
+        extrapolations: ClassVar[int]
+        rhs_evals: ClassVar[int]
+        steps: ClassVar[int]
+        passes_total: ClassVar[int]
+        passes_max: ClassVar[int]
+        change_history: ClassVar[np.ndarray]
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Result):

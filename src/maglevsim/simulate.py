@@ -125,7 +125,7 @@ def simulate(case: Case, speed: float | None = None, *, speed_ratio: float | Non
     raw = run_steady(system, v, scheme, step, settings, obs, progress=progress)
     every = raw.record_every
     ch = raw.chunks
-    n = sum(c.y.shape[0] for c in ch)  # steps kept
+    n = sum(c.y.shape[0] for c in ch if c.y is not None)  # steps kept (all set here)
     n_run = len(ch) * step.steps_per_unit  # steps of the kept unit periods
     if every == 1:
         time = raw.t0 + np.arange(n) * step.dt

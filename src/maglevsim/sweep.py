@@ -370,7 +370,7 @@ def point_metrics(res: Result) -> dict:
     bit for bit.
     """
     p = Point(res)
-    return {f.name: np.asarray(f.point(p)).tolist() for f in schema.SWEEP_FIELDS}
+    return {f.name: np.asarray(f.point(p)).tolist() for f in schema.SWEEP_FIELDS if f.point}
 
 
 def _jsonable(value: Any) -> Any:
@@ -487,7 +487,7 @@ def _read_checkpoint(path: Path, key: str, case: Case | None = None) -> dict | N
     except FileNotFoundError:
         return None
     except (OSError, ValueError) as exc:
-        problem = f"it cannot be read ({type(exc).__name__})"
+        problem: str | None = f"it cannot be read ({type(exc).__name__})"
     else:
         sizes = {} if case is None else {
             "xi": len(case.guideway.observation_points), "car": case.vehicle.n_cars}
@@ -572,7 +572,7 @@ def _assemble(case: Case, coupling: str, speeds: np.ndarray, points: list[dict])
         except (KeyError, ValueError):
             raise ValueError(f"sweep metric {name!r} does not have the same shape at every "
                              "speed") from None
-    data = {f.name: [p[f.name] for p in points] for f in schema.SWEEP_FIELDS}
+    data: dict[str, Any] = {f.name: [p[f.name] for p in points] for f in schema.SWEEP_FIELDS}
     data["speed"] = np.array(speeds, dtype=float)
     return SweepResult(
         case=case, coupling=coupling, obs_xi=np.asarray(gw.observation_points, dtype=float),
@@ -660,7 +660,7 @@ def _check_main_guard(workers: int) -> None:
     import multiprocessing
 
     frames = []
-    frame = sys._getframe(2)
+    frame: Any = sys._getframe(2)
     while frame is not None:
         frames.append(frame)
         frame = frame.f_back
@@ -869,12 +869,12 @@ def sweep(case: Case, speed: Sequence[float] | np.ndarray | None = None, *,
     if payloads and scheduler == "dask":
         client, own = _dask_client(address)
         try:
-            from dask.distributed import as_completed
+            from dask.distributed import as_completed as dask_completed
 
-            futures = {client.submit(_run_point, p, pure=False): key
-                       for key, p in payloads.items()}
-            for fut in as_completed(list(futures)):
-                finish(futures[fut], fut.result())
+            dask_futures = {client.submit(_run_point, p, pure=False): key
+                            for key, p in payloads.items()}
+            for fut in dask_completed(list(dask_futures)):
+                finish(dask_futures[fut], fut.result())
         finally:
             if own:
                 client.close()
@@ -901,7 +901,7 @@ def sweep(case: Case, speed: Sequence[float] | np.ndarray | None = None, *,
         for key, p in payloads.items():
             finish(key, _run_point(p))
     points = [found[key] for key in keys]
-    for v, p in zip(speeds, points, strict=True):  # a checkpoint names its speed too
-        if p["speed"] != float(v):
+    for v, pt in zip(speeds, points, strict=True):  # a checkpoint names its speed too
+        if pt["speed"] != float(v):
             raise RuntimeError(f"checkpoint mismatch at speed {v!r}")  # pragma: no cover
     return _assemble(case, coupling, speeds, points)

@@ -199,7 +199,8 @@ class Vehicle:
         diagonal); the guideway then enters only through the right-hand side (Eq. 11).
         Assembled once per vehicle; each call returns fresh copies.
         """
-        return tuple(a.copy() for a in self._matrices)
+        m, c, k = self._matrices
+        return m.copy(), c.copy(), k.copy()
 
     @cached_property
     def _matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -35,7 +35,7 @@ def plot_command(file: Path, kind: str | None, out: Path) -> None:
     if isinstance(obj, Result):
         kinds, what, default = plotting.KINDS, "a single run's file", "midspan_deflection"
     else:
-        kinds, what, default = plotting.SWEEP_KINDS, "a sweep file", "deflection_ratio"
+        kinds, what, default = plotting.SWEEP_KINDS, "a sweep file", "deflection_ratio"  # type: ignore[assignment]
     kind = default if kind is None else kind
     if kind not in kinds:
         close = difflib.get_close_matches(kind, list(kinds), n=1)

@@ -51,7 +51,7 @@ def _write_outputs(result, out: Path, *, plots: bool) -> list[Path]:
     files = (("summary.json", text), ("case.toml", case_to_toml(result.case)))
     try:
         for fname, content in files:
-            write_file(out / fname, lambda f, c=content: f.write(c.encode("utf-8")))
+            write_file(out / fname, lambda f, c=content: f.write(c.encode("utf-8")))  # type: ignore[misc]
             written.append(out / fname)
     except OSError as exc:
         raise out_error("--out", out, exc) from None
@@ -70,7 +70,7 @@ def _write_outputs(result, out: Path, *, plots: bool) -> list[Path]:
             warn(f"{fname} not written: plotting {kind!r} failed ({type(exc).__name__}: {exc})")
             continue
         try:
-            write_file(out / fname, lambda f, fig=fig: fig.savefig(f, format="png", dpi=120))
+            write_file(out / fname, lambda f, fig=fig: fig.savefig(f, format="png", dpi=120))  # type: ignore[misc]
         except OSError as exc:
             raise out_error("--out", out, exc) from None
         written.append(out / fname)

@@ -202,7 +202,7 @@ def sweep_command(case_file: Path | None, preset: str | None, n_cars: int | None
     if ratio_range is not None:
         values = parse_range("--speed-ratio", ratio_range)
     else:
-        values = parse_range("--speed", speed_range)
+        values = parse_range("--speed", speed_range)  # type: ignore[arg-type]  # cli being reworked (issue 10)
     if dask_address is not None and workers != 1:
         raise ParameterError("--workers", workers, "1 with --dask (the Dask cluster sets the "
                              "parallelism)")
@@ -221,7 +221,7 @@ def sweep_command(case_file: Path | None, preset: str | None, n_cars: int | None
                 if bar is not None:
                     bar(n, total)
 
-            sw = run_sweep(case, **speeds, coupling=coupling, workers=workers,
+            sw = run_sweep(case, **speeds, coupling=coupling, workers=workers,  # type: ignore[arg-type]
                            scheduler="dask" if dask_address is not None else "processes",
                            address=dask_address, checkpoint=checkpoint, progress=progress)
     except KeyboardInterrupt:

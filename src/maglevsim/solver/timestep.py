@@ -359,7 +359,7 @@ def choose_step(system: System, speed: float, *, dt: float | None = None,
             "unit crossing": t_unit / MIN_STEPS_PER_UNIT,
             "stability": STABILITY_SAFETY * limit,
         }
-        criterion = min(cands, key=cands.get)
+        criterion = min(cands, key=cands.__getitem__)
         dt_max = cands[criterion]
     else:
         if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
