@@ -1,5 +1,12 @@
 """Plots of a speed sweep (:class:`maglevsim.sweep.SweepResult`) against v / v_c. Every
-function takes ``ax=`` and returns it, and never calls ``plt.show()``."""
+function takes ``ax=`` and returns it, and never calls ``plt.show()``.
+
+Overlays work as for one run (:mod:`maglevsim.plotting.results`): ``ax`` of an earlier plot,
+``label`` naming this sweep's lines, further keyword arguments to every line. The top axis in
+m/s (and the right axis of ``comfort``) is added once per axes: it is the first sweep's
+(``v = (v / v_c) v_c`` with that sweep's v_c) and is left out when an overlaid sweep's v_c
+differs from it, so no axis shows a scale that is wrong for some of the lines.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +14,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..errors import check_choice
+from .results import _legend, _name, _title
 
 __all__ = ["SWEEP_KINDS", "plot_sweep", "plot_sweep_deflection_ratio",
            "plot_sweep_car_acceleration", "plot_sweep_magnet_acceleration", "plot_sweep_comfort"]
@@ -22,76 +30,102 @@ def _decorate(sw, ax, ylabel: str) -> None:
     ax.set_xlabel("speed ratio v / v_c (-)")
     ax.set_ylabel(ylabel)
     v_c = sw.critical_speed
-    top = ax.secondary_xaxis("top", functions=(lambda a: a * v_c, lambda v: v / v_c))
-    top.set_xlabel("speed v (m/s)")
+    known = getattr(ax, "_maglevsim_v_c", None)
+    if known is None:  # the first sweep on this axes: its speed axis on top
+        top = ax.secondary_xaxis("top", functions=(lambda a: a * v_c, lambda v: v / v_c))
+        top.set_xlabel("speed v (m/s)")
+        ax._maglevsim_v_c = v_c
+        ax._maglevsim_top = top
+    elif known != v_c and getattr(ax, "_maglevsim_top", None) is not None:
+        ax._maglevsim_top.remove()  # sweeps of different v_c: no common speed axis
+        ax._maglevsim_top = None
     v = sw.case.vehicle
-    ax.set_title(f"{v.n_cars} car(s) x {v.n_magnets} magnet(s), {sw.case.guideway.span_type}, "
-                 f"{sw.coupling} (v_c = {v_c:.4g} m/s)", fontsize="medium")
+    _title(ax, f"{v.n_cars} car(s) x {v.n_magnets} magnet(s), {sw.case.guideway.span_type}, "
+               f"{sw.coupling} (v_c = {v_c:.4g} m/s)")
+    ax.title.set_fontsize("medium")
     ax.grid(True, alpha=0.3)
 
 
-def _line(sw, ax, values: np.ndarray, label: str | None, scale: float = 1.0) -> None:
+def _line(sw, ax, values: np.ndarray, label: str | None, scale: float = 1.0,
+          **line_kwargs) -> None:
     order = np.argsort(sw.speed_ratio, kind="stable")
     x = sw.speed_ratio[order]
     y = np.asarray(values, dtype=float)[order] * scale
-    (line,) = ax.plot(x, y, marker="o", ms=3, label=label)
+    (line,) = ax.plot(x, y, label=label, **{"marker": "o", "markersize": 3, **line_kwargs})
     bad = ~np.asarray(sw.steady_state, dtype=bool)[order]
     if bad.any():
-        ax.plot(x[bad], y[bad], ls="none", marker="x", ms=7, color=line.get_color(),
+        ax.plot(x[bad], y[bad], linestyle="none", marker="x", markersize=7,
+                color=line.get_color(),
                 label="not steady" if label is None else f"{label}, not steady")
 
 
-def plot_sweep_deflection_ratio(sw, ax=None):
+def plot_sweep_deflection_ratio(sw, ax=None, *, label: str | None = None, **line_kwargs):
     """Dynamic amplification max |w| / y_m at every observation point against v / v_c.
 
-    Points where the steady state was not reached are crossed.
+    Points where the steady state was not reached are crossed. ``label`` names this sweep's
+    lines (``"label, xi = x/L = 0.5"`` with several observation points); ``line_kwargs`` go
+    to :meth:`matplotlib.axes.Axes.plot`.
     """
     ax = _axes(ax)
+    n = len(sw.obs_xi)
     for k, xi in enumerate(sw.obs_xi):
-        _line(sw, ax, sw.max_deflection_ratio[:, k], f"xi = x/L = {xi:g}")
+        _line(sw, ax, sw.max_deflection_ratio[:, k], _name(label, f"xi = x/L = {xi:g}", n),
+              **line_kwargs)
     _decorate(sw, ax, "max deflection / y_m (-)")
-    ax.legend(loc="best", fontsize="small")
+    _legend(ax)
     return ax
 
 
-def plot_sweep_car_acceleration(sw, ax=None, *, units: str = "m/s^2"):
+def plot_sweep_car_acceleration(sw, ax=None, *, units: str = "m/s^2", label: str | None = None,
+                                **line_kwargs):
     """Largest car-body acceleration against v / v_c (``units``: ``"m/s^2"`` or ``"g"``)."""
     ax = _axes(ax)
     check_choice("units", units, ("m/s^2", "g"))
     scale = 1.0 if units == "m/s^2" else 1.0 / 9.81
-    _line(sw, ax, sw.max_car_acceleration, "max |a|", scale)
+    _line(sw, ax, sw.max_car_acceleration, _name(label, "max |a|", 2), scale, **line_kwargs)
     ptp = sw.car_acceleration_peak_to_peak.max(axis=1)
-    _line(sw, ax, ptp, "peak to peak (largest car)", scale)
+    _line(sw, ax, ptp, _name(label, "peak to peak (largest car)", 2), scale, **line_kwargs)
     _decorate(sw, ax, f"car-body acceleration ({units})")
-    ax.legend(loc="best", fontsize="small")
+    _legend(ax)
     return ax
 
 
-def plot_sweep_magnet_acceleration(sw, ax=None, *, units: str = "m/s^2"):
+def plot_sweep_magnet_acceleration(sw, ax=None, *, units: str = "m/s^2",
+                                   label: str | None = None, **line_kwargs):
     """Largest magnet acceleration against v / v_c (``units``: ``"m/s^2"`` or ``"g"``)."""
     ax = _axes(ax)
     check_choice("units", units, ("m/s^2", "g"))
     scale = 1.0 if units == "m/s^2" else 1.0 / 9.81
-    _line(sw, ax, sw.max_magnet_acceleration, None, scale)
+    _line(sw, ax, sw.max_magnet_acceleration, label, scale, **line_kwargs)
     _decorate(sw, ax, f"max |magnet acceleration| ({units})")
-    if not np.all(sw.steady_state):
-        ax.legend(loc="best", fontsize="small")
+    _legend(ax)
     return ax
 
 
-def plot_sweep_comfort(sw, ax=None):
-    """ISO 2631-1 a_w (left axis) and Sperling Wz (right axis) of every car against v / v_c."""
+def plot_sweep_comfort(sw, ax=None, *, label: str | None = None, **line_kwargs):
+    """ISO 2631-1 a_w (left axis) and Sperling Wz (right axis, dashed) of every car against
+    v / v_c. The right axis is made once per axes and reused by overlaid sweeps."""
     ax = _axes(ax)
-    for i in range(sw.a_w.shape[1]):
-        _line(sw, ax, sw.a_w[:, i], f"a_w, car {i + 1}")
+    n = sw.a_w.shape[1]
+    lines = []
+    for i in range(n):
+        before = len(ax.lines)
+        _line(sw, ax, sw.a_w[:, i], _name(label, f"a_w, car {i + 1}", n), **line_kwargs)
+        lines.append(ax.lines[before])
     _decorate(sw, ax, "ISO 2631-1 a_w (m/s^2)")
-    right = ax.twinx()
+    right = getattr(ax, "_maglevsim_right", None)
+    if right is None:
+        right = ax.twinx()
+        right.set_ylabel("Sperling Wz (-), dashed")
+        ax._maglevsim_right = right
+    order = np.argsort(sw.speed_ratio, kind="stable")
     for i in range(sw.sperling_wz.shape[1]):
-        order = np.argsort(sw.speed_ratio, kind="stable")
-        right.plot(sw.speed_ratio[order], sw.sperling_wz[order, i], ls="--", color=f"C{i}",
-                   label=f"Wz, car {i + 1}")
-    right.set_ylabel("Sperling Wz (-), dashed")
-    ax.legend(loc="upper left", fontsize="small")
+        kwargs = {**line_kwargs, "linestyle": "--", "color": lines[i].get_color()}
+        right.plot(sw.speed_ratio[order], sw.sperling_wz[order, i],
+                   label=_name(label, f"Wz, car {i + 1}", n), **kwargs)
+    handles, labels = ax.get_legend_handles_labels()
+    if handles:
+        ax.legend(handles, labels, loc="upper left", fontsize="small")
     return ax
 
 
@@ -104,7 +138,8 @@ SWEEP_KINDS = {
 }
 
 
-def plot_sweep(sweep_result, metric: str = "deflection_ratio", ax=None):
+def plot_sweep(sweep_result, metric: str = "deflection_ratio", ax=None, *,
+               label: str | None = None, **line_kwargs):
     """Draw ``metric`` (one of :data:`SWEEP_KINDS`) of a sweep against v / v_c.
 
     Parameters
@@ -112,9 +147,15 @@ def plot_sweep(sweep_result, metric: str = "deflection_ratio", ax=None):
     sweep_result : maglevsim.sweep.SweepResult
     metric : {"deflection_ratio", "car_acceleration", "magnet_acceleration", "comfort"}
     ax : matplotlib Axes, optional
+        Draw into it (overlay); default a new figure.
+    label : str, optional
+        Names this sweep's lines in the legend.
+    **line_kwargs
+        Passed to :meth:`matplotlib.axes.Axes.plot` (``color``, ``linestyle``, ...).
 
     Returns
     -------
     matplotlib Axes
     """
-    return SWEEP_KINDS[check_choice("metric", metric, SWEEP_KINDS)](sweep_result, ax=ax)
+    return SWEEP_KINDS[check_choice("metric", metric, SWEEP_KINDS)](sweep_result, ax=ax,
+                                                                    label=label, **line_kwargs)
