@@ -12,10 +12,33 @@ import numpy as np
 
 from . import schema
 from .case import Case
-from .errors import ParameterError, brief, check_nonnegative, check_numbers
+from .errors import ParameterError, brief, check_choice, check_nonnegative, check_numbers
 from .vehicle import GRAVITY
 
 __all__ = ["Result", "SolverInfo", "run_message"]
+
+
+def _g(x: float) -> str:
+    """A number in four significant digits (reprs)."""
+    return f"{float(x):.4g}"
+
+
+def html_table(title: str, rows: list[tuple[str, str]]) -> str:
+    """A small HTML table of (quantity, value) rows under a bold title (``_repr_html_``)."""
+    from html import escape
+
+    body = "".join(f"<tr><td style='text-align:left'>{escape(k)}</td>"
+                   f"<td style='text-align:left'>{escape(v)}</td></tr>" for k, v in rows)
+    return (f"<div><b>{escape(title)}</b><table><tbody>{body}</tbody></table></div>")
+
+
+def case_line(case: Case, coupling: str) -> str:
+    """The case in a few words: ``cai-chen: 2 cars x 8 magnets, single, 10 modes, coupled``."""
+    v, gw = case.vehicle, case.guideway
+    name = f"{case.name}: " if case.name else ""
+    return (f"{name}{v.n_cars} car{'s' if v.n_cars != 1 else ''} x {v.n_magnets} "
+            f"magnet{'s' if v.n_magnets != 1 else ''}, {gw.span_type} span, "
+            f"{gw.n_modes} modes, {coupling}")
 
 
 def run_message(steady_state: bool, units_simulated: int, change_history: np.ndarray,
@@ -92,6 +115,27 @@ class SolverInfo:
         """Partitioned passes per step, on average."""
         return self.passes_total / max(1, self.steps)
 
+    def _summary_rows(self) -> list[tuple[str, str]]:
+        n = int(np.size(self.change_history))
+        last = f", last {_g(self.change_history[-1])} y_m" if n else ""
+        return [
+            ("ended", self.message),
+            ("dt", f"{_g(self.dt)} s ({self.dt_criterion}; stability limit "
+                   f"{_g(self.stability_limit)} s; "
+                   f"{'aligned' if self.dt_aligned else 'not aligned'})"),
+            ("steps", f"{self.steps} ({self.steps_per_unit} per unit, "
+                      f"{self.units_simulated} units, {self.n_slots} slots)"),
+            ("cost", f"{self.rhs_evals} rhs evaluations, {self.extrapolations} extrapolations, "
+                     f"passes {self.passes_total} (max {self.passes_max} per step)"),
+            ("change_history", f"{n} values{last}"),
+        ]
+
+    def __repr__(self) -> str:
+        return "SolverInfo(" + "; ".join(f"{k}: {v}" for k, v in self._summary_rows()) + ")"
+
+    def _repr_html_(self) -> str:
+        return html_table("SolverInfo", self._summary_rows())
+
 
 @dataclass(frozen=True, eq=False)
 class Result:
@@ -160,6 +204,79 @@ class Result:
                         for f in schema.RESULT_FIELDS))
 
     __hash__ = None  # type: ignore[assignment]
+
+    # ------------------------------------------------------------------ display
+    def _summary_rows(self) -> list[tuple[str, str]]:
+        ratios = ", ".join(f"{_g(r)} at xi = {xi:g}" for xi, r in self.deflection_ratio.items())
+        duration = float(self.time[-1] - self.time[0]) if self.time.size else 0.0
+        return [
+            ("case", case_line(self.case, self.coupling)),
+            ("speed", f"{_g(self.speed)} m/s (v/v_c = {_g(self.speed_ratio)})"),
+            ("max deflection / y_m", f"{ratios} (y_m = {_g(self.static_deflection)} m)"),
+            ("max |car acceleration|", f"{_g(np.abs(self.car_acceleration).max())} m/s^2"),
+            ("max |magnet acceleration|",
+             f"{_g(np.abs(self.magnet_acceleration).max())} m/s^2"),
+            ("histories", f"{self.time.size} samples over {_g(duration)} s, "
+                          f"{len(self.dof_labels)} DOFs; unit: {self.unit_time.size} samples"),
+            ("solver", f"{self.solver.message}, dt = {_g(self.dt)} s ({self.dt_criterion})"),
+        ]
+
+    def __repr__(self) -> str:
+        rows = self._summary_rows()
+        return ("<Result " + rows[0][1] + "\n"
+                + "\n".join(f"  {k}: {v}" for k, v in rows[1:]) + ">")
+
+    def _repr_html_(self) -> str:
+        return html_table("maglevsim Result", self._summary_rows())
+
+    def to_dataframe(self, which: str = "vehicle"):
+        """The histories as a :class:`pandas.DataFrame`, units in ``df.attrs["units"]``.
+
+        Parameters
+        ----------
+        which : {"vehicle", "deflection"}
+            ``"vehicle"``: indexed by :attr:`time` (``"time"``, s), one column per DOF and
+            quantity, ``<dof>_displacement`` (m; rad for pitch), ``<dof>_velocity`` (m/s),
+            ``<dof>_acceleration`` (m/s^2) in the order of :attr:`dof_labels` (``car1``,
+            ``pitch1``, ``magnet1.1``, ...), then per magnet ``<magnet>_force`` (N, on the
+            guideway, upward) and ``<magnet>_guideway_input`` (m).
+            ``"deflection"``: indexed by :attr:`unit_time` (``"unit_time"``, s), the reported
+            unit's deflection at each observation point, ``w_xi<xi>`` (m, :meth:`deflection`).
+
+        Examples
+        --------
+        >>> df = res.to_dataframe()                                  # doctest: +SKIP
+        >>> df["car1_acceleration"].abs().max(), df.attrs["units"]["car1_acceleration"]
+        """
+        import pandas as pd
+
+        which = check_choice("which", which, ("vehicle", "deflection"))
+        cols: dict[str, np.ndarray] = {}
+        units: dict[str, str] = {}
+        if which == "deflection":
+            for xi, row in zip(self.obs_xi, self.deflection(self.obs_xi), strict=True):
+                cols[f"w_xi{xi:g}"] = row
+                units[f"w_xi{xi:g}"] = "m"
+            df = pd.DataFrame(cols, index=pd.Index(self.unit_time, name="unit_time"))
+            df.attrs["units"] = {"unit_time": "s", **units}
+            return df
+        for i, lab in enumerate(self.dof_labels):
+            rot = lab.startswith("pitch")
+            for name, arr, u, u_rot in (("displacement", self.displacement, "m", "rad"),
+                                        ("velocity", self.velocity, "m/s", "rad/s"),
+                                        ("acceleration", self.acceleration, "m/s^2",
+                                         "rad/s^2")):
+                cols[f"{lab}_{name}"] = arr[i]
+                units[f"{lab}_{name}"] = u_rot if rot else u
+        magnets = [lab for lab in self.dof_labels if lab.startswith("magnet")]
+        for j, lab in enumerate(magnets):
+            cols[f"{lab}_force"] = self.magnet_force[j]
+            units[f"{lab}_force"] = "N"
+            cols[f"{lab}_guideway_input"] = self.guideway_input[j]
+            units[f"{lab}_guideway_input"] = "m"
+        df = pd.DataFrame(cols, index=pd.Index(self.time, name="time"))
+        df.attrs["units"] = {"time": "s", **units}
+        return df
 
     # ------------------------------------------------------------------ derived
     @property
@@ -290,11 +407,30 @@ class Result:
         t, acc = self.periodic_car_acceleration(duration)
         return comfort.comfort_summary(t, acc, criteria=criteria, window="boxcar")
 
-    def plot(self, kind: str = "midspan_deflection", ax=None):
-        """Draw one of :data:`maglevsim.plotting.KINDS`; returns the matplotlib Axes."""
+    def plot(self, kind: str = "midspan_deflection", ax=None, *, label: str | None = None,
+             **line_kwargs):
+        """Draw one of :data:`maglevsim.plotting.KINDS`; returns the matplotlib Axes.
+
+        Parameters
+        ----------
+        kind : str
+            ``"midspan_deflection"``, ``"car_acceleration"`` or ``"magnet_acceleration"``.
+        ax : matplotlib Axes, optional
+            Draw into it (to overlay runs); default a new figure.
+        label : str, optional
+            Names this run's lines in the (one) legend.
+        **line_kwargs
+            Passed to :meth:`matplotlib.axes.Axes.plot` (``color``, ``linestyle``, ...), and
+            ``units`` to the plot function.
+
+        Examples
+        --------
+        >>> ax = res_a.plot(label="coupled")                         # doctest: +SKIP
+        >>> res_b.plot(ax=ax, label="uncoupled", linestyle="--")     # doctest: +SKIP
+        """
         from . import plotting
 
-        return plotting.plot_result(self, kind, ax=ax)
+        return plotting.plot_result(self, kind, ax=ax, label=label, **line_kwargs)
 
 
 def _solver_property(f: schema.Field) -> property:

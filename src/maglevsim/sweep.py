@@ -324,11 +324,98 @@ class SweepResult:
 
     __hash__ = None  # type: ignore[assignment]
 
-    def plot(self, metric: str = "deflection_ratio", ax=None):
-        """Draw ``metric`` against v / v_c (:func:`maglevsim.plotting.plot_sweep`)."""
+    def plot(self, metric: str = "deflection_ratio", ax=None, *, label: str | None = None,
+             **line_kwargs):
+        """Draw ``metric`` against v / v_c (:func:`maglevsim.plotting.plot_sweep`).
+
+        Pass the ``ax`` of an earlier plot and a ``label`` per sweep to overlay sweeps: one
+        legend, one top speed axis; ``line_kwargs`` go to :meth:`matplotlib.axes.Axes.plot`.
+        """
         from .plotting import sweeps
 
-        return sweeps.plot_sweep(self, metric, ax=ax)
+        return sweeps.plot_sweep(self, metric, ax=ax, label=label, **line_kwargs)
+
+    # ------------------------------------------------------------------ display, pandas
+    def _summary_rows(self) -> list[tuple[str, str]]:
+        from .results import _g, case_line
+
+        n = len(self)
+        rows = [("case", case_line(self.case, self.coupling))]
+        if n == 0:
+            return [*rows, ("speeds", "none")]
+        ratio = self.speed_ratio
+        rows.append(("speeds", f"{n}: {_g(self.speed.min())} .. {_g(self.speed.max())} m/s "
+                               f"(v/v_c {_g(ratio.min())} .. {_g(ratio.max())}; "
+                               f"v_c = {_g(self.critical_speed)} m/s)"))
+        for name, what, unit in (("deflection_ratio", "max deflection / y_m", ""),
+                                 ("car_acceleration", "max |car acceleration|", " m/s^2"),
+                                 ("magnet_acceleration", "max |magnet acceleration|",
+                                  " m/s^2")):
+            values = self.metric(name)
+            i = int(np.argmax(values))
+            rows.append((what, f"peak {_g(values[i])}{unit} at v/v_c = {_g(ratio[i])}"))
+        steady = int(np.sum(self.steady_state))
+        rows.append(("steady state", f"{steady} of {n} speeds"))
+        if self.extra:
+            rows.append(("extra", ", ".join(self.extra)))
+        return rows
+
+    def __repr__(self) -> str:
+        rows = self._summary_rows()
+        return ("<SweepResult " + rows[0][1] + "\n"
+                + "\n".join(f"  {k}: {v}" for k, v in rows[1:]) + ">")
+
+    def _repr_html_(self) -> str:
+        from .results import html_table
+
+        return html_table("maglevsim SweepResult", self._summary_rows())
+
+    def to_dataframe(self):
+        """One row per speed as a :class:`pandas.DataFrame`, units in ``df.attrs["units"]``.
+
+        Indexed by ``speed`` (m/s) in the order of the sweep, with ``speed_ratio`` first.
+        Fields over one value per speed keep their name (``max_car_acceleration``,
+        ``steady_state``, ``dt_criterion``, ...); fields over observation points get one
+        column per point, ``<field>_xi<xi>`` (``max_deflection_xi0.5`` in m and
+        ``max_deflection_ratio_xi0.5``), fields over cars one per car, ``<field>_car<k>``
+        (1-based: ``a_w_car1``, ``sperling_wz_car2``, ``car_acceleration_peak_to_peak_car1``).
+        Extra metrics follow, 1-D ones by their name, others flattened to
+        ``<name>_<i>``. Car and magnet indices (``*_idx``) stay 0-based.
+        """
+        import pandas as pd
+
+        cols: dict[str, Any] = {"speed_ratio": self.speed_ratio}
+        units: dict[str, str] = {"speed": "m/s", "speed_ratio": "1"}
+
+        def add(name: str, arr: Any, dims: tuple[str, ...], unit: str) -> None:
+            if len(dims) == 1:
+                cols[name] = list(arr) if isinstance(arr, tuple) else np.asarray(arr)
+                units[name] = unit
+                return
+            arr = np.asarray(arr)
+            for k in range(arr.shape[1]):
+                key = (f"{name}_xi{self.obs_xi[k]:g}" if dims[1] == "xi"
+                       else f"{name}_car{k + 1}")
+                cols[key] = arr[:, k]
+                units[key] = unit
+
+        for f in schema.SWEEP_FIELDS:
+            if f.name == "speed":
+                continue
+            add(f.name, self.data[f.name], f.dims, f.units)
+            if f.name == "max_deflection":
+                add("max_deflection_ratio", self.max_deflection_ratio, f.dims, "1")
+        for key, value in self.extra.items():
+            arr = np.asarray(value)
+            if arr.ndim == 1:
+                cols[key], units[key] = arr, ""
+            else:
+                flat = arr.reshape(arr.shape[0], -1)
+                for k in range(flat.shape[1]):
+                    cols[f"{key}_{k}"], units[f"{key}_{k}"] = flat[:, k], ""
+        df = pd.DataFrame(cols, index=pd.Index(self.speed, name="speed"))
+        df.attrs["units"] = units
+        return df
 
 
 # ---------------------------------------------------------------------------------- points
