@@ -143,7 +143,7 @@ def test_cli_refuses_with_one_line(tmp_path, args, fragment):
     if isinstance(args, dict):
         args = [_case_file(tmp_path, BASE(), **args), "--speed", "200"]
     else:
-        args = ["--preset", "cai-chen", *args]
+        args = ["--preset", "cai-chen", "--cars", "1", "--magnets", "1", *args]
     res = _cli(["run", *args])
     assert res.exit_code == 2, (res.exit_code, res.output, res.exception)
     lines = res.stderr.strip().splitlines()

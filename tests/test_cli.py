@@ -107,7 +107,8 @@ def test_no_plot(tmp_path):
     res = invoke(["run", "--preset", "cai-chen", *FAST, "--speed-ratio", "0.3", "--out",
                   tmp_path, "--no-plot"])
     assert res.exit_code == 0, res.stderr
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["case.toml", "summary.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["case.toml", "histories.csv",
+                                                          "result.nc", "summary.json"]
 
 
 def test_broken_plotting_only_skips_the_plots(tmp_path, monkeypatch):

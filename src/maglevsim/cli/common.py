@@ -30,7 +30,8 @@ from ..solver import SCHEMES
 
 __all__ = ["Group", "Interrupted", "WriteError", "error", "warn", "OPTION_NAMES", "option_names",
            "load_cli_case", "check_case_source", "case_options", "coupling_option", "write_file",
-           "out_error", "prepare_out", "writable_file", "save_figure", "fmt"]
+           "out_error", "prepare_out", "writable_file", "save_figure", "figure_format",
+           "FIGURE_FORMATS", "fmt"]
 
 #: library parameter names -> the options that set them
 OPTION_NAMES = {
@@ -305,11 +306,32 @@ def writable_file(option: str, path: Path) -> None:
                              + (f": {exc.filename}" if exc.filename else "") + ")") from None
 
 
-def save_figure(ax, out: Path, option: str) -> None:
-    """Write the figure of ``ax`` as a PNG to ``out`` and close it."""
+#: figure formats by file suffix (``maglevsim plot --out``, ``sweep --plot``)
+FIGURE_FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
+
+
+def figure_format(option: str, out: Path) -> str:
+    """The format of the figure file ``out`` from its suffix; refuse any other suffix."""
+    fmt_ = FIGURE_FORMATS.get(out.suffix.lower())
+    if fmt_ is None:
+        raise ParameterError(option, str(out), "a file name ending in "
+                             + ", ".join(FIGURE_FORMATS) + " (the format is the suffix's)")
+    return fmt_
+
+
+def save_figure(ax, out: Path, option: str, dpi: float = 120) -> None:
+    """Write the figure of ``ax`` to ``out`` in the format of its suffix and close it.
+
+    PNG at ``dpi``; PDF and SVG are vector (``dpi`` only for embedded images), PDFs with
+    TrueType fonts embedded (``pdf.fonttype = 42``), SVG text as paths.
+    """
     fig = ax.figure
     try:
-        write_file(out, lambda f: fig.savefig(f, format="png", dpi=120))
+        fmt_ = figure_format(option, out)
+        import matplotlib
+
+        with matplotlib.rc_context({"pdf.fonttype": 42, "ps.fonttype": 42}):
+            write_file(out, lambda f: fig.savefig(f, format=fmt_, dpi=dpi))
     finally:
         import matplotlib.pyplot as plt
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from ..errors import ParameterError
-from .common import save_figure, writable_file
+from .common import FIGURE_FORMATS, figure_format, save_figure, writable_file
 
 __all__ = ["plot_command"]
 
@@ -19,13 +19,18 @@ __all__ = ["plot_command"]
               help="For a sweep file: deflection_ratio (default), car_acceleration, "
                    "magnet_acceleration, comfort. For a single run's file: midspan_deflection "
                    "(default), car_acceleration, magnet_acceleration.")
-@click.option("--out", type=click.Path(path_type=Path), metavar="FIG.png", required=True,
-              help="PNG file to write.")
-def plot_command(file: Path, kind: str | None, out: Path) -> None:
-    """Draw a figure from a file written by 'maglevsim sweep' (or maglevsim.io.save)."""
+@click.option("--out", type=click.Path(path_type=Path), metavar="FIG", required=True,
+              help="Figure file to write; its suffix sets the format: "
+                   + ", ".join(FIGURE_FORMATS) + " (PDF with TrueType fonts embedded).")
+@click.option("--dpi", type=click.FloatRange(min=10, max=2400), default=120, show_default=True,
+              help="Resolution of a PNG (and of images inside a PDF or SVG), dots per inch.")
+def plot_command(file: Path, kind: str | None, out: Path, dpi: float = 120) -> None:
+    """Draw a figure from a file written by 'maglevsim sweep', 'maglevsim run --out'
+    (DIR/result.nc) or maglevsim.io.save."""
     from ..io import load
     from ..results import Result
 
+    figure_format("--out", out)
     obj = load(file)
     try:
         from .. import plotting
@@ -47,5 +52,5 @@ def plot_command(file: Path, kind: str | None, out: Path) -> None:
         ax = plotting.plot_result(obj, kind)
     else:
         ax = plotting.plot_sweep(obj, kind)
-    save_figure(ax, out, "--out")
+    save_figure(ax, out, "--out", dpi=dpi)
     click.echo(f"{kind} plot written to {out}")

@@ -14,6 +14,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import click
+import numpy as np
 
 from .. import presets
 from ..config import case_to_toml, default_case_path
@@ -21,6 +22,7 @@ from ..errors import MISSING, ParameterError
 from ..simulate import LagWarning, simulate
 from .common import (
     OPTION_NAMES,
+    WriteError,
     case_options,
     check_case_source,
     coupling_option,
@@ -33,10 +35,16 @@ from .common import (
     write_file,
 )
 
-__all__ = ["run_command", "presets_command", "DEMO_SPEED", "PLOTS"]
+__all__ = ["run_command", "presets_command", "DEMO_SPEED", "PLOTS", "PRESET_SHAPE",
+           "histories_csv"]
 
 #: speed of the demo, ``maglevsim run`` without a case and without a speed, m/s
 DEMO_SPEED = 100.0
+
+#: (cars, magnets per car) of ``run --preset NAME`` without ``--cars`` / ``--magnets``: the
+#: shipped default case's (``data/cases/default.toml``), so that ``maglevsim run`` and
+#: ``maglevsim run --preset cai-chen`` simulate the same vehicle (checked by a test)
+PRESET_SHAPE = (2, 8)
 
 #: plots written by ``--out``: (kind for :meth:`maglevsim.Result.plot`, file name)
 PLOTS = (("midspan_deflection", "midspan_deflection.png"),
@@ -44,17 +52,59 @@ PLOTS = (("midspan_deflection", "midspan_deflection.png"),
 
 
 # ---------------------------------------------------------------------------------- files
+def histories_csv(result) -> str:
+    """The run's time histories as CSV text, units in the column names.
+
+    Columns: ``time_s``; the reported unit's deflection at each observation point,
+    ``w_xi<xi>_m``; each car body's heave acceleration, ``car<i>_acc_m_s2``; each magnet's
+    acceleration, ``magnet<i>.<j>_acc_m_s2``. Rows are the union of the vehicle's samples
+    (:attr:`~maglevsim.Result.time`) and the unit's (passage and free vibration,
+    :attr:`~maglevsim.Result.unit_time`; the two grids share their common samples); a cell
+    is empty where its quantity has no sample (the accelerations after the rear magnet left
+    the unit). Numbers are written in full precision (``repr``).
+    """
+    t = np.union1d(result.time, result.unit_time)
+    columns: list[tuple[str, np.ndarray]] = [("time_s", t)]
+
+    def spread(times: np.ndarray, row: np.ndarray) -> np.ndarray:
+        col = np.full(t.size, np.nan)
+        col[np.searchsorted(t, times)] = row
+        return col
+
+    for xi, row in zip(result.obs_xi, result.deflection(result.obs_xi), strict=True):
+        columns.append((f"w_xi{xi:g}_m", spread(result.unit_time, row)))
+    labels = [lab for lab in result.dof_labels if lab.startswith("car")]
+    for lab, row in zip(labels, result.car_acceleration, strict=True):
+        columns.append((f"{lab}_acc_m_s2", spread(result.time, row)))
+    labels = [lab for lab in result.dof_labels if lab.startswith("magnet")]
+    for lab, row in zip(labels, result.magnet_acceleration, strict=True):
+        columns.append((f"{lab}_acc_m_s2", spread(result.time, row)))
+    table = np.column_stack([c for _, c in columns]).tolist()
+    lines = [",".join(name for name, _ in columns)]
+    lines += [",".join("" if v != v else repr(v) for v in row) for row in table]
+    return "\n".join(lines) + "\n"
+
+
 def _write_outputs(result, out: Path, *, plots: bool) -> list[Path]:
-    """Write ``summary.json``, ``case.toml`` and (if ``plots``) the PNGs into ``out``."""
+    """Write ``summary.json``, ``case.toml``, ``histories.csv``, ``result.nc`` and (if
+    ``plots``) the PNGs into ``out``."""
+    from ..io import save
+
     written = []
     text = json.dumps(result.summary(), indent=2) + "\n"
-    files = (("summary.json", text), ("case.toml", case_to_toml(result.case)))
+    files = (("summary.json", text), ("case.toml", case_to_toml(result.case)),
+             ("histories.csv", histories_csv(result)))
     try:
         for fname, content in files:
             write_file(out / fname, lambda f, c=content: f.write(c.encode("utf-8")))
             written.append(out / fname)
     except OSError as exc:
         raise out_error("--out", out, exc) from None
+    try:
+        save(result, out / "result.nc")
+    except OSError as exc:
+        raise WriteError(out / "result.nc", exc) from None
+    written.append(out / "result.nc")
     if not plots:
         return written
     try:
@@ -148,7 +198,9 @@ BUDGET_OPTIONS = {"max_steps": "--max-steps", "max_memory": "--max-memory"}
 @click.option("--json", "as_json", is_flag=True,
               help="Print the summary as one JSON object on stdout (no table, no progress bar).")
 @click.option("--out", type=click.Path(path_type=Path), metavar="DIR",
-              help="Write DIR/summary.json, DIR/case.toml and the plots "
+              help="Write DIR/summary.json, DIR/case.toml, the time histories "
+                   "DIR/histories.csv (units in the header) and DIR/result.nc (netCDF, for "
+                   "'maglevsim plot' and maglevsim.io.load), and the plots "
                    "DIR/midspan_deflection.png, DIR/car_acceleration.png.")
 @click.option("--no-plot", is_flag=True, help="With --out, do not draw the plots.")
 @click.option("--max-steps", type=int, metavar="N",
@@ -166,9 +218,11 @@ def run_command(case_file: Path | None, preset: str | None, n_cars: int | None,
     """Simulate one case at one speed until the guideway response is steady.
 
     The case is CASE.toml, or --preset, or (neither given) the shipped default case: preset
-    cai-chen, 2 cars x 8 magnets, single span. --cars, --magnets, --guideway, --modes and
-    --damping-ratio change it. Give exactly one of --speed and --speed-ratio; only the demo,
-    'maglevsim run' with neither a case nor a speed, assumes the default case at 100 m/s.
+    cai-chen, 2 cars x 8 magnets, single span. A --preset has the same default shape, 2 cars
+    x 8 magnets (so 'run' and 'run --preset cai-chen' are the same vehicle). --cars,
+    --magnets, --guideway, --modes and --damping-ratio change it. Give exactly one of --speed
+    and --speed-ratio; only the demo, 'maglevsim run' with neither a case nor a speed,
+    assumes the default case at 100 m/s.
 
     \b
     Examples:
@@ -193,9 +247,12 @@ def run_command(case_file: Path | None, preset: str | None, n_cars: int | None,
             raise ParameterError("--speed", MISSING,
                                  "exactly one of --speed (m/s) and --speed-ratio (v/v_c); "
                                  "only 'maglevsim run' without a case assumes 100 m/s")
-    case, label = load_cli_case(case_file, preset, given, n_cars=n_cars, n_magnets=n_magnets,
-                                guideway=guideway, n_modes=n_modes,
-                                damping_ratio=damping_ratio)
+    shape = {"n_cars": n_cars, "n_magnets": n_magnets}
+    if preset is not None:  # a preset has the default case's shape unless told otherwise
+        shape = {k: PRESET_SHAPE[i] if shape[k] is None else shape[k]
+                 for i, k in enumerate(shape)}
+    case, label = load_cli_case(case_file, preset, given, **shape, guideway=guideway,
+                                n_modes=n_modes, damping_ratio=damping_ratio)
     names = option_names(given, {**OPTION_NAMES, **BUDGET_OPTIONS})
     budgets = {k: given[k] for k in BUDGET_OPTIONS if k in given}
     if budgets:
@@ -230,6 +287,14 @@ def run_command(case_file: Path | None, preset: str | None, n_cars: int | None,
         _print_summary(result, label)
         if out is not None:
             click.echo(f"results written to {out}")
+
+
+for _p in run_command.params:  # this command's --preset default shape (not sweep's)
+    if _p.name == "preset":
+        _p.help = ("Start from a published case instead of a case file (default "
+                   f"{PRESET_SHAPE[0]} cars x {PRESET_SHAPE[1]} magnets, single span, as the "
+                   "default case; --cars/--magnets change it).")
+del _p
 
 
 @click.command("presets")
