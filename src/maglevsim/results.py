@@ -246,7 +246,8 @@ class Result:
         Examples
         --------
         >>> df = res.to_dataframe()                                  # doctest: +SKIP
-        >>> df["car1_acceleration"].abs().max(), df.attrs["units"]["car1_acceleration"]
+        >>> df.attrs["units"]["car1_acceleration"]                   # doctest: +SKIP
+        'm/s^2'
         """
         import pandas as pd
 
