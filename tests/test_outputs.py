@@ -282,3 +282,16 @@ def test_preset_alone_is_the_default_vehicle(monkeypatch):
     text = invoke(["run", "--help"]).stdout
     assert "2 cars x 8 magnets" in " ".join(text.split())
     assert "1 car x 1" not in " ".join(text.split())
+
+
+def test_sweep_refuses_an_unknown_plot_suffix_before_running(tmp_path):
+    from click.testing import CliRunner
+
+    from maglevsim.cli import cli
+
+    res = CliRunner().invoke(cli, ["sweep", "--preset", "cai-chen", "--modes", "2", "--speed",
+                                   "50:60:2", "--out", str(tmp_path / "s.nc"), "--plot",
+                                   str(tmp_path / "s.jpg")])
+    assert res.exit_code == 2
+    assert "--plot=" in res.output and ".png, .pdf, .svg" in res.output
+    assert not (tmp_path / "s.nc").exists()  # refused before the sweep ran

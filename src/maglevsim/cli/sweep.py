@@ -22,6 +22,7 @@ from .common import (
     case_options,
     check_case_source,
     coupling_option,
+    figure_format,
     fmt,
     load_cli_case,
     option_names,
@@ -211,6 +212,7 @@ def sweep_command(case_file: Path | None, preset: str | None, n_cars: int | None
                                 damping_ratio=damping_ratio)
     writable_file("--out", out)
     if plot_path is not None:
+        figure_format("--plot", plot_path)  # an unknown suffix is refused before the run
         writable_file("--plot", plot_path)
     speeds = {"speed_ratio": values} if ratio_range is not None else {"speed": values}
     done = [0]  # speeds finished (found in the checkpoint or computed)
