@@ -9,7 +9,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import IO
 
-__all__ = ["atomic_write", "atomic_path", "request_fast_exit", "fast_exit_requested"]
+__all__ = ["atomic_write", "atomic_path", "request_fast_exit", "fast_exit_requests"]
 
 
 def _named(exc: OSError, path: Path) -> OSError:
@@ -73,7 +73,7 @@ def atomic_write(path: str | os.PathLike,
     return Path(path)
 
 
-_FAST_EXIT = False
+_FAST_EXIT = 0  # requests so far in this process
 
 
 def request_fast_exit() -> None:
@@ -82,9 +82,11 @@ def request_fast_exit() -> None:
     ends with ``os._exit`` after flushing its output, instead of the interpreter's cleanup;
     the Python API is unaffected."""
     global _FAST_EXIT
-    _FAST_EXIT = True
+    _FAST_EXIT += 1
 
 
-def fast_exit_requested() -> bool:
-    """Whether :func:`request_fast_exit` was called in this process."""
+def fast_exit_requests() -> int:
+    """How many times :func:`request_fast_exit` was called in this process (the CLI compares
+    the count before and after a command, so only a command that failed such a write ends
+    the process without the teardown)."""
     return _FAST_EXIT

@@ -48,13 +48,14 @@ for _command in (run_command, presets_command, sweep_command, plot_command, exam
 
 def main(argv: list[str] | None = None) -> None:
     """Entry point of the ``maglevsim`` command (exits the process)."""
+    from ..files import fast_exit_requests
+
     os.environ.setdefault("MPLBACKEND", "Agg")  # files only: never open a window
+    before = fast_exit_requests()
     try:
         cli.main(args=argv, prog_name="maglevsim")
     except SystemExit as exc:
-        from ..files import fast_exit_requested
-
-        if fast_exit_requested():  # a failed HDF5 write: skip the teardown that can crash
+        if fast_exit_requests() > before:  # a failed HDF5 write: skip the teardown (crashes)
             for stream in (sys.stdout, sys.stderr):
                 try:
                     stream.flush()
