@@ -75,7 +75,7 @@ from .solver import get_scheme
 from .vehicle import GRAVITY
 
 __all__ = ["sweep", "SweepResult", "Point", "point_metrics", "METRICS", "SCHEDULERS",
-           "CHECKPOINT_FORMAT", "CheckpointWarning"]
+           "CHECKPOINT_FORMAT", "CheckpointWarning", "run_points"]
 
 #: the values of ``scheduler``
 SCHEDULERS = ("processes", "dask")
@@ -742,6 +742,80 @@ def _dask_client(address: Any):
                              f"the address of a running Dask scheduler ({exc})") from None
 
 
+def run_points(items: list[tuple[Case, str, float]], *, workers: int = 1,
+               scheduler: str = "processes", address: Any = None,
+               directory: Path | None = None,
+               progress: Callable[[int, int], None] | None = None,
+               metrics: Callable[[Result], dict] | None = None) -> list[dict]:
+    """The point metrics (:func:`point_metrics`) of each ``(case, coupling, speed)``, in order.
+
+    The runner of :func:`sweep` (and of :mod:`maglevsim.study`): serial, a process pool or
+    Dask, with checkpoints in ``directory``; the arguments are checked by the caller. Equal
+    points (same case, coupling, speed) run once.
+    """
+    keys = [point_key(case, coupling, speed, metrics) for case, coupling, speed in items]
+    by_key = dict(zip(keys, items, strict=True))
+    found: dict[str, dict] = {}
+    if directory is not None:
+        for key in dict.fromkeys(keys):
+            got = _read_checkpoint(_checkpoint_path(directory, key), key,
+                                   by_key[key][0])
+            if got is not None:
+                found[key] = got
+    todo = [key for key in by_key if key not in found]
+    total = len(items)
+    counts = {key: keys.count(key) for key in set(keys)}
+    state = {"done": sum(counts[k] for k in found)}
+
+    def finish(key: str, out: dict) -> None:
+        found[key] = out
+        if directory is not None:
+            _write_checkpoint(_checkpoint_path(directory, key), key, by_key[key][1],
+                              out)
+        state["done"] += counts[key]
+        if progress is not None:
+            progress(state["done"], total)
+
+    if progress is not None:
+        progress(state["done"], total)
+    payloads = {key: (*by_key[key], metrics) for key in todo}
+    if payloads and scheduler == "dask":
+        client, own = _dask_client(address)
+        try:
+            from dask.distributed import as_completed
+
+            futures = {client.submit(_run_point, p, pure=False): key
+                       for key, p in payloads.items()}
+            for fut in as_completed(list(futures)):
+                finish(futures[fut], fut.result())
+        finally:
+            if own:
+                client.close()
+    elif payloads and workers > 1 and len(payloads) > 1:
+        from concurrent.futures import as_completed
+
+        ex = _pool(workers)
+        futures: dict = {}
+        try:
+            futures = _submit_all(ex, payloads)
+            for fut in as_completed(futures):
+                finish(futures[fut], fut.result())
+        except BaseException:
+            _shutdown_pool(terminate=True)  # a failed or interrupted pool is not reused
+            try:
+                for fut, key in futures.items():  # keep the points that finished meanwhile
+                    if (key not in found and fut.done() and not fut.cancelled()
+                            and fut.exception() is None):
+                        finish(key, fut.result())
+            except Exception:  # pragma: no cover - the first error is the one to report
+                pass
+            raise
+    else:
+        for key, p in payloads.items():
+            finish(key, _run_point(p))
+    return [found[key] for key in keys]
+
+
 def sweep(case: Case, speed: Sequence[float] | np.ndarray | None = None, *,
           speed_ratio: Sequence[float] | np.ndarray | None = None, coupling: str = "coupled",
           workers: int = 1, scheduler: str = "processes", address: Any = None,
@@ -799,64 +873,9 @@ def sweep(case: Case, speed: Sequence[float] | np.ndarray | None = None, *,
     _check_metrics(metrics, workers, scheduler)
     directory = _checkpoint_dir(checkpoint) if checkpoint is not None else None
 
-    keys = [point_key(case, coupling, float(v), metrics) for v in speeds]
-    found: dict[str, dict] = {}
-    if directory is not None:
-        for key in dict.fromkeys(keys):
-            got = _read_checkpoint(_checkpoint_path(directory, key), key, case)
-            if got is not None:
-                found[key] = got
-    todo = {key: float(v) for key, v in zip(keys, speeds, strict=True) if key not in found}
-    total = len(speeds)
-    counts = {key: keys.count(key) for key in set(keys)}
-    state = {"done": sum(counts[k] for k in found)}
-
-    def finish(key: str, out: dict) -> None:
-        found[key] = out
-        if directory is not None:
-            _write_checkpoint(_checkpoint_path(directory, key), key, coupling, out)
-        state["done"] += counts[key]
-        if progress is not None:
-            progress(state["done"], total)
-
-    if progress is not None:
-        progress(state["done"], total)
-    payloads = {key: (case, coupling, v, metrics) for key, v in todo.items()}
-    if payloads and scheduler == "dask":
-        client, own = _dask_client(address)
-        try:
-            from dask.distributed import as_completed
-
-            futures = {client.submit(_run_point, p, pure=False): key
-                       for key, p in payloads.items()}
-            for fut in as_completed(list(futures)):
-                finish(futures[fut], fut.result())
-        finally:
-            if own:
-                client.close()
-    elif payloads and workers > 1 and len(payloads) > 1:
-        from concurrent.futures import as_completed
-
-        ex = _pool(workers)
-        futures: dict = {}
-        try:
-            futures = _submit_all(ex, payloads)
-            for fut in as_completed(futures):
-                finish(futures[fut], fut.result())
-        except BaseException:
-            _shutdown_pool(terminate=True)  # a failed or interrupted pool is not reused
-            try:
-                for fut, key in futures.items():  # keep the points that finished meanwhile
-                    if (key not in found and fut.done() and not fut.cancelled()
-                            and fut.exception() is None):
-                        finish(key, fut.result())
-            except Exception:  # pragma: no cover - the first error is the one to report
-                pass
-            raise
-    else:
-        for key, p in payloads.items():
-            finish(key, _run_point(p))
-    points = [found[key] for key in keys]
+    points = run_points([(case, coupling, float(v)) for v in speeds], workers=workers,
+                        scheduler=scheduler, address=address, directory=directory,
+                        progress=progress, metrics=metrics)
     for v, p in zip(speeds, points, strict=True):  # a checkpoint names its speed too
         if p["speed"] != float(v):
             raise RuntimeError(f"checkpoint mismatch at speed {v!r}")  # pragma: no cover

@@ -26,6 +26,7 @@ from .example import example_command
 from .plot import plot_command
 from .reproduce import reproduce_command
 from .run import DEMO_SPEED, PLOTS, presets_command, run_command
+from .study import study_command
 from .sweep import sweep_command
 
 __all__ = ["cli", "main", "DEMO_SPEED", "PLOTS"]
@@ -44,6 +45,7 @@ def cli() -> None:
 for _command in (run_command, presets_command, sweep_command, plot_command, example_command,
                  reproduce_command):
     cli.add_command(_command)
+cli.add_command(study_command)
 
 
 def main(argv: list[str] | None = None) -> None:

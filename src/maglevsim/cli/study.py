@@ -1,0 +1,148 @@
+"""``maglevsim study STUDY.toml``: a grid over any case parameter, one netCDF file, a design map.
+
+The study file is read and run by :mod:`maglevsim.study` (imported when the command runs);
+``maglevsim study --example`` prints a commented study file.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import click
+
+from .common import Interrupted, WriteError, save_figure, warn, writable_file
+
+__all__ = ["study_command"]
+
+#: run() parameters -> the options that set them
+_OPTIONS = {"workers": "--workers", "checkpoint": "--checkpoint", "address": "--dask",
+            "scheduler": "--dask"}
+
+
+@contextmanager
+def _progress(enabled: bool) -> Iterator[Callable[[int, int], None] | None]:
+    """A rich progress bar with ETA on stderr; yields the ``progress(done, total)`` callback."""
+    if not enabled:
+        yield None
+        return
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    columns = (TextColumn("study"), BarColumn(), MofNCompleteColumn(), TextColumn("points"),
+               TimeElapsedColumn(), TimeRemainingColumn())
+    with Progress(*columns, console=Console(stderr=True), transient=True) as bar:
+        task = bar.add_task("study", total=None)
+
+        def callback(done: int, total: int) -> None:
+            bar.update(task, completed=done, total=total)
+
+        yield callback
+
+
+@click.command("study")
+@click.argument("study_file", metavar="STUDY.toml", required=False,
+                type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--out", type=click.Path(path_type=Path), metavar="FILE.nc",
+              help="netCDF file of the study (default: STUDY.nc beside the study file).")
+@click.option("--plot", "plot_path", type=click.Path(path_type=Path), metavar="FIG.png",
+              help="Also draw the study: lines over one dimension, a design map over two, "
+                   "with the study's limits and optimum.")
+@click.option("--metric", default="deflection_ratio", show_default=True,
+              type=click.Choice(["deflection_ratio", "deflection", "car_acceleration",
+                                 "magnet_acceleration", "a_w", "sperling_wz"]),
+              help="What --plot draws.")
+@click.option("--workers", type=int, default=1, show_default=True, metavar="K",
+              help="Run the points in K processes (results identical to a serial run).")
+@click.option("--dask", "dask_address", metavar="ADDRESS",
+              help="Run the points on the Dask scheduler at ADDRESS; needs maglevsim[dask].")
+@click.option("--checkpoint", type=click.Path(file_okay=False, path_type=Path), metavar="DIR",
+              help="Keep each finished point in DIR; rerunning the same study skips them.")
+@click.option("--yes", is_flag=True, help="Run a grid larger than the study's max_points.")
+@click.option("--example", is_flag=True, help="Print a commented study file and exit.")
+def study_command(study_file: Path | None, out: Path | None, plot_path: Path | None,
+                  metric: str, workers: int, dask_address: str | None,
+                  checkpoint: Path | None, yes: bool, example: bool) -> None:
+    """Run a design study: a base case and a grid over any of its parameters.
+
+    STUDY.toml names the base case (a preset with options, or a case file), the axes
+    (speed or speed_ratio, coupling, vehicle.*, guideway.*, solver.* ... as lists or
+    START:STOP:NUM), and optionally limits (deflection_limit = "L/800",
+    acceleration_limit_g = 0.05) and an optimum to mark. Every point runs to the steady
+    state; all metrics go to one netCDF file with a dimension per axis.
+
+    \b
+    Examples:
+      maglevsim study --example > study.toml
+      maglevsim study study.toml --out study.nc --plot map.png --workers 2
+    """
+    from ..errors import ParameterError
+
+    if example:
+        from ..study import example_text
+
+        click.echo(example_text(), nl=False)
+        return
+    if study_file is None:
+        raise ParameterError("STUDY.toml", "(none)", "a study file (or --example)")
+    from .. import study as st
+
+    spec = st.load_study(study_file, yes=yes)
+    out = out if out is not None else study_file.with_suffix(".nc")
+    writable_file("--out", out)
+    if plot_path is not None:
+        writable_file("--plot", plot_path)
+    done = [0]
+    try:
+        with _progress(sys.stderr.isatty()) as bar:
+            def progress(n: int, total: int) -> None:
+                done[0] = n
+                if bar is not None:
+                    bar(n, total)
+
+            ds = st.run(spec, workers=workers,
+                        scheduler="dask" if dask_address is not None else "processes",
+                        address=dask_address, checkpoint=checkpoint, progress=progress)
+    except KeyboardInterrupt:
+        kept = ""
+        if checkpoint is not None:
+            kept = (f"; {done[0]} of {spec.n_points} points are kept in {checkpoint} (rerun "
+                    "the same command to resume)")
+        raise Interrupted("interrupted" + kept) from None
+    except ParameterError as exc:
+        raise exc.renamed(_OPTIONS) from None
+    n_bad = int((ds["steady_state"] == 0).sum())
+    if n_bad:
+        warn(f"steady state not reached at {n_bad} of {spec.n_points} points (solver.max_units);"
+             " their last unit is reported")
+    try:
+        st.save(ds, out)
+    except OSError as exc:
+        raise WriteError(out, exc) from None
+    if plot_path is not None:
+        try:
+            from ..plotting.study import plot_study
+        except Exception as exc:  # any failure to import plotting only costs the plot
+            warn(f"{plot_path} not written: maglevsim.plotting could not be imported "
+                 f"({type(exc).__name__}: {exc})")
+        else:
+            save_figure(plot_study(ds, metric), plot_path, "--plot")
+    best = st.optimum(ds)
+    dims = " x ".join(f"{d} ({ds.sizes[d]})" for d in spec.dims)
+    click.echo(f"study {spec.name or study_file}: {spec.n_points} points, {dims}")
+    if spec.optimum:
+        if best is None:
+            click.echo("optimum: no design meets every limit")
+        else:
+            where = ", ".join(f"{k} = {v}" for k, v in best["design"].items())
+            click.echo(f"optimum (least {best['parameter']} meeting every limit): {where}")
+    click.echo(f"study written to {out}" + (f", plot to {plot_path}" if plot_path else ""))
