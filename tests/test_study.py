@@ -214,8 +214,8 @@ def test_plots_write_pngs(tmp_path, tiny):
 
 
 # ---------------------------------------------------------------------------------- CLI
-def test_cli(tmp_path, capsys):
-    from maglevsim.cli import cli, main
+def test_cli(tmp_path):
+    from maglevsim.cli import cli
 
     runner = CliRunner()
     ex = runner.invoke(cli, ["study", "--example"])
@@ -232,9 +232,7 @@ def test_cli(tmp_path, capsys):
     assert (tmp_path / "s.png").read_bytes()[:4] == b"\x89PNG"
     assert study.load(tmp_path / "s.nc").attrs["study_toml"] == text
     (tmp_path / "bad.toml").write_text('[case]\npreset = "cai-chen"\n[axes]\nsped = [1.0]\n')
-    capsys.readouterr()
-    with pytest.raises(SystemExit) as info:
-        main(["study", str(tmp_path / "bad.toml")])
-    err = capsys.readouterr().err
-    assert info.value.code == 2
-    assert err.count("\n") == 1 and err.startswith("error: ") and "did you mean 'speed'" in err
+    bad = runner.invoke(cli, ["study", str(tmp_path / "bad.toml")])
+    assert bad.exit_code == 2, (bad.stdout, bad.stderr)
+    lines = bad.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and "did you mean 'speed'" in lines[0]
