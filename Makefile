@@ -4,8 +4,8 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 PIP    := $(VENV)/bin/pip
 OUT    ?= out
-# numba's compile cache lives beside the sources unless told otherwise
-export NUMBA_CACHE_DIR ?= $(CURDIR)/.numba_cache
+# numba's compile cache: maglevsim's user cache directory (~/.cache/maglevsim/numba), the same
+# for `make demo`, `make test` and a plain `maglevsim` call; MAGLEVSIM_CACHE_DIR moves it
 
 .PHONY: demo test test-slow bench lint clean venv
 
@@ -34,4 +34,4 @@ lint: $(VENV)/.installed
 	$(VENV)/bin/ruff check src tests bench
 
 clean:
-	rm -rf $(VENV) $(OUT) .numba_cache .pytest_cache
+	rm -rf $(VENV) $(OUT) .pytest_cache

@@ -4,6 +4,7 @@ Runs use the smallest case (1 car x 1 magnet, 3 modes, uncoupled, v/v_c >= 0.3):
 well under a second once the kernels are compiled.
 """
 
+import importlib
 import json
 import subprocess
 import sys
@@ -15,6 +16,9 @@ import maglevsim as ms
 from maglevsim.cli import cli
 from maglevsim.cli import run as cli_run
 from maglevsim.config import apply_overrides, load_case
+
+#: the module `maglevsim run` takes simulate() from when it runs (imported there, not at the top)
+sim_module = importlib.import_module("maglevsim.simulate")
 
 FAST = ["--cars", "1", "--magnets", "1", "--coupling", "uncoupled", "--modes", "3"]
 SUMMARY_KEYS = ("speed", "speed_ratio", "critical_speed", "static_deflection",
@@ -60,14 +64,14 @@ def test_run_table_output():
 
 def test_demo_runs_the_default_case_at_100_m_s(monkeypatch):
     seen = {}
-    real = cli_run.simulate
+    real = sim_module.simulate
 
     def fake(case, **kwargs):
         seen["case"], seen["kwargs"] = case, kwargs
         small = apply_overrides(case, n_cars=1, n_magnets=1, n_modes=3)
         return real(small, **{**kwargs, "coupling": "uncoupled"})
 
-    monkeypatch.setattr(cli_run, "simulate", fake)
+    monkeypatch.setattr(sim_module, "simulate", fake)
     res = invoke(["run", "--json"])
     assert res.exit_code == 0, res.stderr
     assert seen["case"] == ms.presets.cai_chen(n_cars=2, n_magnets=8)
@@ -242,7 +246,7 @@ def test_divergence_is_one_line_and_exit_1(monkeypatch):
     def diverge(case, **kwargs):
         raise ms.SimulationDiverged("non-finite state at t = 1.2 s")
 
-    monkeypatch.setattr(cli_run, "simulate", diverge)
+    monkeypatch.setattr(sim_module, "simulate", diverge)
     res = invoke(["run", "--preset", "cai-chen", "--speed", "100"])
     assert res.exit_code == 1
     assert res.stderr == "error: simulation diverged: non-finite state at t = 1.2 s\n"

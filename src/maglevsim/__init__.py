@@ -4,19 +4,85 @@
 >>> case = ms.presets.cai_chen(n_cars=2, n_magnets=8)
 >>> round(case.guideway.critical_speed, 1)
 249.2
+
+``import maglevsim`` is cheap: the names below are imported when first used (``ms.simulate``
+imports the solver and numba, ``ms.presets`` only the data classes), so that the command line
+starts at once (docs/architecture.md, "Start-up").
 """
 
-from . import presets
-from .case import Case, SolverSettings
-from .errors import MaglevsimError, ParameterError, SimulationDiverged
-from .guideway import Guideway
-from .results import Result, SolverInfo
-from .simulate import simulate
-from .sweep import SweepResult, sweep
-from .vehicle import Vehicle
+from __future__ import annotations
+
+import importlib
+import sys
+import types
+from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
+
+#: public name -> the submodule that defines it (the name itself for a submodule)
+_NAMES = {
+    "presets": None,
+    "Case": "case", "SolverSettings": "case",
+    "MaglevsimError": "errors", "ParameterError": "errors", "SimulationDiverged": "errors",
+    "Guideway": "guideway",
+    "Result": "results", "SolverInfo": "results",
+    "simulate": "simulate",
+    "SweepResult": "sweep", "sweep": "sweep",
+    "Vehicle": "vehicle",
+}
+
+#: submodules that are attributes too (``ms.solver``, ``ms.io``, ...): imported on first use
+_SUBMODULES = frozenset({
+    "budget", "case", "cli", "comfort", "config", "errors", "files", "guideway", "io", "params",
+    "plotting", "presets", "report", "reproduce", "results", "schema", "solver", "vehicle"})
+
+#: names that are both a function and a submodule: the attribute is always the function
+_SHADOWED = frozenset({"simulate", "sweep"})
 
 __all__ = ["presets", "Case", "SolverSettings", "Guideway", "Vehicle", "Result", "SolverInfo",
            "simulate", "sweep", "SweepResult",
            "MaglevsimError", "ParameterError", "SimulationDiverged", "__version__"]
+
+if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
+    from . import presets
+    from .case import Case, SolverSettings
+    from .errors import MaglevsimError, ParameterError, SimulationDiverged
+    from .guideway import Guideway
+    from .results import Result, SolverInfo
+    from .simulate import simulate
+    from .sweep import SweepResult, sweep
+    from .vehicle import Vehicle
+
+
+def __getattr__(name: str) -> Any:
+    """Import a public name (or a submodule) on first use and keep it."""
+    if name in _NAMES:
+        module_name = _NAMES[name]
+        if module_name is None:
+            value: Any = importlib.import_module(f"{__name__}.{name}")
+        else:
+            value = getattr(importlib.import_module(f"{__name__}.{module_name}"), name)
+    elif name in _SUBMODULES:
+        value = importlib.import_module(f"{__name__}.{name}")
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__) | _SUBMODULES)
+
+
+class _Package(types.ModuleType):
+    """The package's module type: importing the submodule ``maglevsim.simulate`` (or
+    ``maglevsim.sweep``) does not replace the function ``maglevsim.simulate`` by the module
+    (the import system sets a submodule as an attribute of its package)."""
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name in _SHADOWED and isinstance(value, types.ModuleType):
+            return  # the module stays reachable as sys.modules["maglevsim.<name>"]
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package

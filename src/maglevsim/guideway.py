@@ -25,7 +25,6 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from scipy.optimize import brentq
 
 from . import params
 from .errors import check_int
@@ -48,6 +47,8 @@ def tan_tanh_roots(n: int) -> np.ndarray:
 
     def f(lam: float) -> float:
         return np.sin(lam) - np.cos(lam) * np.tanh(lam)
+
+    from scipy.optimize import brentq  # here: scipy.optimize takes 0.4 s to import
 
     return np.array([brentq(f, k * np.pi + 0.1, k * np.pi + 1.5, xtol=1e-15, rtol=1e-15)
                      for k in range(1, n + 1)])

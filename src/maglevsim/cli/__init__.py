@@ -18,15 +18,29 @@ from __future__ import annotations
 import os
 import sys
 
-import click
 
-from .. import __version__
-from .common import Group
-from .example import example_command
-from .plot import plot_command
-from .reproduce import reproduce_command
-from .run import DEMO_SPEED, PLOTS, presets_command, run_command
-from .sweep import sweep_command
+def _interrupted() -> None:
+    """Ctrl-C before the group runs (while this module imports): one line, exit 130."""
+    sys.stderr.write("error: interrupted\n")
+    sys.stderr.flush()
+    raise SystemExit(130) from None
+
+
+# The command modules are light: they import the library (numpy's solver, numba, pydantic,
+# xarray, matplotlib) inside the command functions, so that `--help` starts at once; an
+# interrupt while they import is one line too (and in a command: Group.invoke).
+try:
+    import click
+
+    from .. import __version__
+    from .common import Group
+    from .example import example_command
+    from .plot import plot_command
+    from .reproduce import reproduce_command
+    from .run import DEMO_SPEED, PLOTS, presets_command, run_command
+    from .sweep import sweep_command
+except KeyboardInterrupt:
+    _interrupted()
 
 __all__ = ["cli", "main", "DEMO_SPEED", "PLOTS"]
 

@@ -23,14 +23,13 @@ from typing import IO, Any
 import click
 
 from .. import params, presets
-from ..config import apply_overrides, default_case_path, load_case
 from ..errors import MaglevsimError, ParameterError, SimulationDiverged
 from ..files import atomic_write
-from ..solver import SCHEMES
+from ..solver.schemes import SCHEMES  # the registry only: no numba
 
 __all__ = ["Group", "Interrupted", "WriteError", "error", "warn", "OPTION_NAMES", "option_names",
            "load_cli_case", "check_case_source", "case_options", "coupling_option", "write_file",
-           "out_error", "prepare_out", "writable_file", "save_figure", "fmt"]
+           "out_error", "prepare_out", "writable_file", "save_figure", "fmt", "compile_notice"]
 
 #: library parameter names -> the options that set them
 OPTION_NAMES = {
@@ -213,6 +212,8 @@ def load_cli_case(case_file: Path | None, preset: str | None, given: dict[str, A
     label : str
         How the case is named in the output.
     """
+    from ..config import apply_overrides, default_case_path, load_case  # pydantic: here
+
     try:
         if preset is not None:
             case = presets.get(preset)
@@ -257,6 +258,17 @@ def case_options(f: Callable) -> Callable:
     for deco in reversed(_CASE_DECORATORS):
         f = deco(f)
     return f
+
+
+def compile_notice() -> None:
+    """One line on stderr when the next run compiles the solver's kernels (numba's cache holds
+    none for the current sources): what is happening, about how long, where the cache is."""
+    from ..solver import _cache
+
+    if _cache.kernels_cached() is False:
+        click.echo(f"note: compiling the solver kernels on first use (about "
+                   f"{_cache.COMPILE_SECONDS} s, once; cached in {_cache.cache_dir()})",
+                   err=True)
 
 
 # ---------------------------------------------------------------------------------- files

@@ -7,10 +7,13 @@ from pathlib import Path
 import click
 
 from ..errors import ParameterError, check_choice
-from ..reproduce import FIGURES
-from .common import prepare_out
+from .common import compile_notice, prepare_out
 
 __all__ = ["reproduce_command"]
+
+#: the figures (= :data:`maglevsim.reproduce.FIGURES`, a test checks; not imported from there:
+#: that module imports the solver, and ``--help`` should not)
+FIGURES = ("fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9")
 
 
 def _figures(value: str | None) -> tuple[str, ...]:
@@ -58,6 +61,7 @@ def reproduce_command(out: Path, figures: str | None, presets_: tuple[str, ...],
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
+    compile_notice()
     chosen = presets_ or ("cai-chen", "cai-chen-corrected")
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TextColumn("{task.fields[label]}"), TimeElapsedColumn(),

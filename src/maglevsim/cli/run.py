@@ -16,13 +16,12 @@ from pathlib import Path
 import click
 
 from .. import presets
-from ..config import case_to_toml, default_case_path
 from ..errors import MISSING, ParameterError
-from ..simulate import LagWarning, simulate
 from .common import (
     OPTION_NAMES,
     case_options,
     check_case_source,
+    compile_notice,
     coupling_option,
     fmt,
     load_cli_case,
@@ -46,6 +45,8 @@ PLOTS = (("midspan_deflection", "midspan_deflection.png"),
 # ---------------------------------------------------------------------------------- files
 def _write_outputs(result, out: Path, *, plots: bool) -> list[Path]:
     """Write ``summary.json``, ``case.toml`` and (if ``plots``) the PNGs into ``out``."""
+    from ..config import case_to_toml
+
     written = []
     text = json.dumps(result.summary(), indent=2) + "\n"
     files = (("summary.json", text), ("case.toml", case_to_toml(result.case)))
@@ -205,6 +206,9 @@ def run_command(case_file: Path | None, preset: str | None, n_cars: int | None,
             raise exc.renamed(names) from None
     if out is not None:
         prepare_out(out)
+    from ..simulate import LagWarning, simulate  # the solver and numba: here, not for --help
+
+    compile_notice()
     show_bar = not as_json and sys.stderr.isatty()
     try:
         with _progress(show_bar, case.solver.max_units) as callback, \
@@ -235,6 +239,8 @@ def run_command(case_file: Path | None, preset: str | None, n_cars: int | None,
 @click.command("presets")
 def presets_command() -> None:
     """List the published cases usable with 'maglevsim run --preset NAME'."""
+    from ..config import default_case_path
+
     width = max(len(name) for name in presets.PRESETS)
     for name, func in presets.PRESETS.items():
         doc = (func.__doc__ or "").strip().splitlines()

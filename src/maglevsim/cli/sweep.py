@@ -15,12 +15,12 @@ import click
 import numpy as np
 
 from ..errors import MISSING, ParameterError
-from ..sweep import sweep as run_sweep
 from .common import (
     Interrupted,
     WriteError,
     case_options,
     check_case_source,
+    compile_notice,
     coupling_option,
     fmt,
     load_cli_case,
@@ -213,6 +213,9 @@ def sweep_command(case_file: Path | None, preset: str | None, n_cars: int | None
     if plot_path is not None:
         writable_file("--plot", plot_path)
     speeds = {"speed_ratio": values} if ratio_range is not None else {"speed": values}
+    from ..sweep import sweep as run_sweep  # the solver and numba: here, not for --help
+
+    compile_notice()
     done = [0]  # speeds finished (found in the checkpoint or computed)
     try:
         with _sweep_progress(sys.stderr.isatty()) as bar:

@@ -6,6 +6,13 @@ stale kernel. The locators below give every compiled function of this package th
 all of :data:`KERNEL_SOURCES` as its source stamp: an edit to any of them invalidates the whole
 cache of the package (numba then recompiles and overwrites the index). Imported by
 :mod:`.hooks` and :mod:`.rk4` before their functions are decorated.
+
+**Where.** One directory, however maglevsim is started (a script, the console script,
+``python -m``, ``make``, a sweep's worker processes): :func:`cache_dir`, by default
+``platformdirs.user_cache_dir("maglevsim")/numba`` (``~/.cache/maglevsim/numba`` on Linux),
+else ``$MAGLEVSIM_CACHE_DIR/numba``; an explicit ``NUMBA_CACHE_DIR`` wins. Importing this module
+sets ``NUMBA_CACHE_DIR`` (worker processes inherit it) and ``numba.config.CACHE_DIR`` before
+any kernel is decorated. :func:`kernels_cached` tells the CLI whether the next run compiles.
 """
 
 from __future__ import annotations
@@ -15,9 +22,15 @@ import hashlib
 import os
 from pathlib import Path
 
-from numba.core import caching
+from numba.core import caching, config
 
-__all__ = ["KERNEL_SOURCES", "sources_digest", "install"]
+__all__ = ["KERNEL_SOURCES", "ENV_VAR", "COMPILE_SECONDS", "cache_dir", "configure",
+           "kernels_cached", "sources_digest", "install"]
+
+#: the environment variable that moves maglevsim's cache directory
+ENV_VAR = "MAGLEVSIM_CACHE_DIR"
+#: a cold compile of the default run's kernels, measured (bench/cli.py), seconds
+COMPILE_SECONDS = 30
 
 _HERE = Path(__file__).resolve().parent
 #: the modules the compiled kernel is built from (this one included: it defines the key)
@@ -64,7 +77,43 @@ class KernelUserProvidedLocator(_KernelSources, caching.UserProvidedCacheLocator
 
 
 class KernelInTreeLocator(_KernelSources, caching.InTreeCacheLocator):
-    """No ``NUMBA_CACHE_DIR``: the cache lives in the package's ``__pycache__``."""
+    """No cache directory (or it cannot be written): the package's ``__pycache__``."""
+
+
+def cache_dir() -> Path:
+    """numba's cache directory for the kernels: ``NUMBA_CACHE_DIR`` if set, else
+    ``$MAGLEVSIM_CACHE_DIR/numba``, else ``<user cache dir>/maglevsim/numba``."""
+    explicit = os.environ.get("NUMBA_CACHE_DIR")
+    if explicit:
+        return Path(explicit)
+    base = os.environ.get(ENV_VAR)
+    if not base:
+        import platformdirs
+
+        base = platformdirs.user_cache_dir("maglevsim", appauthor=False)
+    return Path(base) / "numba"
+
+
+def configure() -> Path:
+    """Point numba's cache at :func:`cache_dir` (the environment, for worker processes and
+    numba's own re-reads of it, and ``numba.config``, read when a function is decorated)."""
+    path = cache_dir()
+    os.environ["NUMBA_CACHE_DIR"] = str(path)
+    config.CACHE_DIR = str(path)
+    return path
+
+
+def kernels_cached() -> bool | None:
+    """Whether the cache holds a compiled entry kernel (scalar or vector) of the current
+    sources: ``False`` means the next run compiles (about :data:`COMPILE_SECONDS` s);
+    ``None``: cannot tell (numba's internals moved)."""
+    try:
+        from . import rk4, vector
+
+        return any(bool(disp._cache._cache_file._load_index())
+                   for disp in (rk4.advance, vector.advance_model))
+    except Exception:  # noqa: BLE001 - only a hint for a message
+        return None
 
 
 def install() -> None:
@@ -75,4 +124,5 @@ def install() -> None:
             classes.insert(0, cls)
 
 
+configure()
 install()

@@ -25,7 +25,6 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from scipy import sparse
 
 from .schemes import Scheme
 
@@ -246,6 +245,8 @@ def vehicle_model(vehicle, interface_kind: int = INTERFACE_LINEAR) -> VehicleMod
         np.subtract.at(K, (dof, dof), kp)
         np.subtract.at(C, (dof, dof), cp)
     minv = 1.0 / np.diag(M)
+    from scipy import sparse  # here: scipy.sparse takes 0.2 s to import
+
     Ay = sparse.csr_matrix(-(minv[:, None] * K))
     Av = sparse.csr_matrix(-(minv[:, None] * C))
     Ay.sort_indices()
