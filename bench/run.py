@@ -5,7 +5,7 @@ Usage::
     python bench/run.py [--quick]
 
 Runs ``core.py``, ``kernels.py``, ``study.py``, ``scaling.py``, ``memory.py``, ``steady.py``
-``setup.py`` and ``interrupt.py``,
+``setup.py``, ``interrupt.py`` and ``cli.py``,
 each in its own subprocess with this interpreter (``--quick`` passed through), their output
 shown as it comes, then a summary of exit codes and wall times. Exits non-zero if any of them fails.
 """
@@ -22,7 +22,7 @@ from _common import print_table
 
 HERE = Path(__file__).resolve().parent
 SCRIPTS = ("core.py", "kernels.py", "study.py", "scaling.py", "memory.py", "steady.py",
-           "setup.py", "interrupt.py")
+           "setup.py", "interrupt.py", "cli.py")
 HEADER = ("benchmark", "exit code", "wall (s)", "status")
 
 

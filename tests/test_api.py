@@ -95,9 +95,23 @@ def test_divergence_is_detected():
 
 
 def test_solver_does_not_import_plotting_or_cli():
+    # lazy packages: importing them imports none of their heavy parts either (numba on the
+    # first run, scipy where used); what a run imports is checked below
     code = ("import sys, maglevsim.solver, maglevsim; "
             "bad = [m for m in ('matplotlib', 'maglevsim.plotting', 'maglevsim.cli', "
-            "'maglevsim.config', 'click', 'pydantic') if m in sys.modules]; "
+            "'maglevsim.config', 'click', 'pydantic', 'numba', 'scipy', 'xarray') "
+            "if m in sys.modules]; "
+            "print(','.join(bad)); sys.exit(1 if bad else 0)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_a_run_does_not_import_plotting_config_or_xarray():
+    code = ("import sys, maglevsim as ms; "
+            "ms.simulate(ms.presets.cai_chen(n_modes=2), speed=100.0, coupling='uncoupled'); "
+            "bad = [m for m in ('matplotlib', 'maglevsim.plotting', 'maglevsim.cli', "
+            "'maglevsim.config', 'click', 'pydantic', 'xarray', 'scipy.signal', "
+            "'scipy.optimize') if m in sys.modules]; "
             "print(','.join(bad)); sys.exit(1 if bad else 0)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr

@@ -16,7 +16,7 @@ import pytest
 
 BENCH = Path(__file__).resolve().parents[1] / "bench"
 SCRIPTS = ("core.py", "kernels.py", "study.py", "scaling.py", "memory.py", "steady.py",
-           "setup.py", "interrupt.py")
+           "setup.py", "interrupt.py", "cli.py")
 
 #: script -> strings its output must contain (title and the table's header line)
 EXPECTED = {
@@ -36,6 +36,9 @@ EXPECTED = {
                    "(a) 2 cars x 8 magnets", "(c) 1 car x 1 magnet, 40 modes"],
     "interrupt.py": ["maglevsim Ctrl-C benchmark (--quick smoke test)", "process group",
                      "main process", "exit codes", "target", "met?"],
+    "cli.py": ["maglevsim command-line start-up benchmark (--quick smoke test)", "command",
+               "median (s)", "target", "met?", "maglevsim --help", "maglevsim run --help",
+               "maglevsim run (warm cache)", "cold cache: skipped in --quick"],
     "setup.py": ["maglevsim set-up (step choice) benchmark (--quick smoke test)",
                  "plain scan (ms)", "choose_step (ms)", "speed-up", "simulate (ms)",
                  "set-up share", "same limit?"],
@@ -43,7 +46,7 @@ EXPECTED = {
 #: script -> first word of its table's header line
 TABLE_FIRST = {"study.py": "run", "scaling.py": "growth", "memory.py": "case",
                "steady.py": "case", "setup.py": "case", "kernels.py": "case",
-               "interrupt.py": "signal"}
+               "interrupt.py": "signal", "cli.py": "command"}
 
 
 class SuiteRun:
