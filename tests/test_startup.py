@@ -155,3 +155,10 @@ def test_ctrl_c_while_importing_is_one_line_and_exit_130(module, argv):
     assert out.returncode == 130, out.stderr
     assert out.stderr == "error: interrupted\n"
     assert signal.SIGINT == 2  # 130 = 128 + SIGINT
+
+
+def test_cli_figure_names_are_the_library_s():
+    from maglevsim import reproduce
+    from maglevsim.cli import reproduce as cli_reproduce
+
+    assert cli_reproduce.FIGURES == reproduce.FIGURES

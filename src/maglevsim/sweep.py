@@ -640,6 +640,7 @@ def _worker_init(parent: int | None = None, deathsig: bool = False) -> None:
     if parent is not None:
         _watch_parent(parent, deathsig)
     import numpy  # noqa: F401  (loads BLAS first, so that threadpoolctl finds it)
+    import scipy.linalg  # noqa: F401  (scipy's own BLAS too: numba loads it with a kernel)
     from threadpoolctl import threadpool_limits
 
     threadpool_limits(limits=1)
