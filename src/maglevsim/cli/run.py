@@ -14,17 +14,15 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import click
-import numpy as np
 
 from .. import presets
-from ..config import case_to_toml, default_case_path
 from ..errors import MISSING, ParameterError
-from ..simulate import LagWarning, simulate
 from .common import (
     OPTION_NAMES,
     WriteError,
     case_options,
     check_case_source,
+    compile_notice,
     coupling_option,
     fmt,
     load_cli_case,
@@ -63,6 +61,8 @@ def histories_csv(result) -> str:
     is empty where its quantity has no sample (the accelerations after the rear magnet left
     the unit). Numbers are written in full precision (``repr``).
     """
+    import numpy as np
+
     t = np.union1d(result.time, result.unit_time)
     columns: list[tuple[str, np.ndarray]] = [("time_s", t)]
 
@@ -88,6 +88,7 @@ def histories_csv(result) -> str:
 def _write_outputs(result, out: Path, *, plots: bool) -> list[Path]:
     """Write ``summary.json``, ``case.toml``, ``histories.csv``, ``result.nc`` and (if
     ``plots``) the PNGs into ``out``."""
+    from ..config import case_to_toml
     from ..io import save
 
     written = []
@@ -262,6 +263,9 @@ def run_command(case_file: Path | None, preset: str | None, n_cars: int | None,
             raise exc.renamed(names) from None
     if out is not None:
         prepare_out(out)
+    from ..simulate import LagWarning, simulate  # the solver and numba: here, not for --help
+
+    compile_notice()
     show_bar = not as_json and sys.stderr.isatty()
     try:
         with _progress(show_bar, case.solver.max_units) as callback, \
@@ -300,6 +304,8 @@ del _p
 @click.command("presets")
 def presets_command() -> None:
     """List the published cases usable with 'maglevsim run --preset NAME'."""
+    from ..config import default_case_path
+
     width = max(len(name) for name in presets.PRESETS)
     for name, func in presets.PRESETS.items():
         doc = (func.__doc__ or "").strip().splitlines()

@@ -13,7 +13,15 @@ from pathlib import Path
 
 import click
 
-from .common import Interrupted, WriteError, save_figure, warn, writable_file
+from .common import (
+    Interrupted,
+    WriteError,
+    compile_notice,
+    figure_format,
+    save_figure,
+    warn,
+    writable_file,
+)
 
 __all__ = ["study_command"]
 
@@ -100,7 +108,9 @@ def study_command(study_file: Path | None, out: Path | None, plot_path: Path | N
     out = out if out is not None else study_file.with_suffix(".nc")
     writable_file("--out", out)
     if plot_path is not None:
+        figure_format("--plot", plot_path)  # an unknown suffix is refused before the run
         writable_file("--plot", plot_path)
+    compile_notice()
     done = [0]
     try:
         with _progress(sys.stderr.isatty()) as bar:
