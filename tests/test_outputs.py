@@ -269,7 +269,10 @@ def test_preset_alone_is_the_default_vehicle(monkeypatch):
         cases.append(case)
         raise ms.SimulationDiverged("stop")
 
-    monkeypatch.setattr(cli_run, "simulate", capture)
+    import importlib
+
+    # the command imports simulate when it runs: replace it where it is defined
+    monkeypatch.setattr(importlib.import_module("maglevsim.simulate"), "simulate", capture)
     invoke(["run"])
     invoke(["run", "--preset", "cai-chen", "--speed", "100"])
     invoke(["run", "--preset", "cai-chen", "--cars", "3", "--speed", "100"])
