@@ -113,11 +113,12 @@ def main(argv: list[str] | None = None) -> int:
         notes.append("Fig. 3 study: skipped in --quick")
     else:
         with tempfile.TemporaryDirectory() as tmp:
-            runs = [_time(["study", str(study), "--out", str(Path(tmp) / f"fig3-{i}.nc")],
-                          warm, cwd=Path(tmp)) for i in range(min(repeat, 3))]
+            runs = [_time(["study", str(study), "--workers", "2", "--out",
+                           str(Path(tmp) / f"fig3-{i}.nc")], warm, cwd=Path(tmp))
+                    for i in range(min(repeat, 3))]
         codes_ok = all(code == 0 for _, code in runs)
-        rows.append(_row(f"maglevsim study {study.name}", [t for t, _ in runs], STUDY_TARGET,
-                         codes_ok))
+        rows.append(_row(f"maglevsim study {study.name} --workers 2", [t for t, _ in runs],
+                         STUDY_TARGET, codes_ok))
         ok &= rows[-1][-1] == "met"
 
     print_table(HEADER, rows)
