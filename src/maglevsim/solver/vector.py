@@ -337,22 +337,48 @@ def _stage(c, x, xo, P, po, K, ko, X, so, nh):
 
 
 @njit(cache=True)
-def advance(scheme, n_steps, dt, x_front0, v, conv_v,
-            y, yd, q, qd,
-            offs, unit_len, span, kind, lam, amp, slam, w2, c2, inv_ml,
-            ay_ptr, ay_idx, ay_val, av_ptr, av_idx, av_val, grav, mag_dof, kp, cp, kpm, cpm,
-            fstat, iter_tol, max_iter, use_table, h0, moff, two_n, tab_phi, tab_dphi,
-            h_y, h_yd, h_ydd, h_q, h_qd, h_f, h_u, h_iter):
-    """Advance the state ``(y, yd, q, qd)`` in place by ``n_steps`` RK4 steps of ``dt``.
+def advance_model(model, n_steps, st, h):
+    """Advance the state ``st`` (:class:`~.model.State`) of a passive :class:`~.model.Model`
+    in place by ``n_steps`` RK4 steps (same contract as :func:`.rk4.advance`; the extension
+    points must hold their defaults).
 
-    Histories (``h_*``, first axis time) receive the values at the start of each step.
-    With ``use_table`` the shapes come from ``tab_phi``/``tab_dphi`` (rows: the half-step grid
-    of a unit, ``two_n + 1`` of them; columns: the modes, possibly zero-padded to a multiple of
-    4), the front magnet being at half step ``h0`` at the start and magnet m ``moff[m]`` half
-    steps behind it; otherwise they are evaluated from ``kind``/``lam``/``amp`` at the float
-    positions.
+    ``h`` (:class:`~.model.History`, first axis time) receives the values at the start of each
+    step. With ``model.shapes.use`` the shapes come from its table (rows: the half-step grid
+    of a unit, ``two_n + 1`` of them; columns: the modes, zero-padded to a multiple of 4), the
+    front magnet being at half step ``h0`` at the start and magnet m ``moff[m]`` half steps
+    behind it; otherwise they are evaluated at the float positions.
     Returns the number of steps completed (``< n_steps`` if the state became non-finite).
     """
+    # ---- the model, read once (the names of the loops below)
+    veh = model.vehicle
+    gw = model.guideway
+    ctl = model.controls
+    sh = model.shapes
+    mo = model.motion
+    if not ctl.guideway_sees_vehicle:
+        scheme = UNCOUPLED
+    elif not ctl.partitioned:
+        scheme = COUPLED
+    elif ctl.iterate:
+        scheme = ITERATED
+    else:
+        scheme = STAGGERED
+    dt = ctl.dt
+    x_front0 = mo.x0
+    v = mo.v0
+    conv_v = mo.v0 if ctl.convective else 0.0
+    y, yd, q, qd = st.y, st.yd, st.q, st.qd
+    offs, unit_len, span, inv_ml = veh.offs, gw.unit_len, gw.span, gw.inv_ml
+    kind, lam, amp, slam, w2, gw_nc2 = gw.kind, gw.lam, gw.amp, gw.slam, gw.w2, gw.nc2
+    ay_ptr, ay_idx, ay_val = veh.ay_ptr, veh.ay_idx, veh.ay_val
+    av_ptr, av_idx, av_val = veh.av_ptr, veh.av_idx, veh.av_val
+    grav, mag_dof, fstat = veh.grav, veh.mag_dof, veh.fstat
+    kp, cp, kpm, cpm = veh.kp, veh.cp, veh.kpm, veh.cpm
+    iter_tol, max_iter = ctl.iter_tol, ctl.max_iter
+    use_table, h0, moff, two_n, tab_phi, tab_dphi = (sh.use, sh.h0, sh.moff, sh.two_n, sh.phi,
+                                                     sh.dphi)
+    h_y, h_yd, h_ydd, h_q, h_qd = h.y, h.yd, h.ydd, h.q, h.qd
+    h_f, h_u, h_iter = h.force, h.u, h.passes
     nv = y.size
     ns, nm = q.shape
     nmag = offs.size
@@ -410,7 +436,7 @@ def advance(scheme, n_steps, dt, x_front0, v, conv_v,
     w2f = np.zeros(ngp)
     for s in range(ns):
         for n in range(nm):
-            nc2[s * nmp + n] = -c2[n]
+            nc2[s * nmp + n] = gw_nc2[n]
             w2f[s * nmp + n] = w2[n]
     vstart, vcol, vval, vg0 = _vehicle_blocks(ay_ptr, ay_idx, ay_val, av_ptr, av_idx, av_val,
                                               nv, nvp, grav, pos)
@@ -662,29 +688,3 @@ def _store(xs, zs, nvp, nmp, ngp, pos, y, yd, q, qd):
             q[s, n] = zs[s * nmp + n]
             qd[s, n] = zs[ngp + s * nmp + n]
 
-
-@njit(cache=True)
-def advance_model(model, n_steps, st, h):
-    """:func:`advance` of a passive :class:`~.model.Model` (same contract as
-    :func:`.rk4.advance`; the extension points must hold their defaults)."""
-    veh = model.vehicle
-    gw = model.guideway
-    ctl = model.controls
-    sh = model.shapes
-    mo = model.motion
-    if not ctl.guideway_sees_vehicle:
-        code = UNCOUPLED
-    elif not ctl.partitioned:
-        code = COUPLED
-    elif ctl.iterate:
-        code = ITERATED
-    else:
-        code = STAGGERED
-    conv_v = mo.v0 if ctl.convective else 0.0
-    c2 = -gw.nc2
-    return advance(code, n_steps, ctl.dt, mo.x0, mo.v0, conv_v, st.y, st.yd, st.q, st.qd,
-                   veh.offs, gw.unit_len, gw.span, gw.kind, gw.lam, gw.amp, gw.slam, gw.w2, c2,
-                   gw.inv_ml, veh.ay_ptr, veh.ay_idx, veh.ay_val, veh.av_ptr, veh.av_idx,
-                   veh.av_val, veh.grav, veh.mag_dof, veh.kp, veh.cp, veh.kpm, veh.cpm,
-                   veh.fstat, ctl.iter_tol, ctl.max_iter, sh.use, sh.h0, sh.moff, sh.two_n,
-                   sh.phi, sh.dphi, h.y, h.yd, h.ydd, h.q, h.qd, h.force, h.u, h.passes)
