@@ -16,7 +16,8 @@ import os
 import sys
 import tempfile
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 from typing import IO, Any
 
@@ -30,7 +31,7 @@ from ..solver.schemes import SCHEMES  # the registry only: no numba
 __all__ = ["Group", "Interrupted", "WriteError", "error", "warn", "OPTION_NAMES", "option_names",
            "load_cli_case", "check_case_source", "case_options", "coupling_option", "write_file",
            "out_error", "prepare_out", "writable_file", "save_figure", "figure_format",
-           "FIGURE_FORMATS", "fmt", "compile_notice"]
+           "FIGURE_FORMATS", "fmt", "compile_notice", "points_progress"]
 
 #: library parameter names -> the options that set them
 OPTION_NAMES = {
@@ -353,3 +354,33 @@ def save_figure(ax, out: Path, option: str, dpi: float = 120) -> None:
 def fmt(x: float) -> str:
     """A number in four significant digits, for tables."""
     return f"{x:.4g}"
+
+
+@contextmanager
+def points_progress(enabled: bool, label: str,
+                    unit: str) -> Iterator[Callable[[int, int], None] | None]:
+    """A rich progress bar with ETA on stderr (``label``, done/total ``unit``); yields the
+    ``progress(done, total)`` callback of :func:`maglevsim.sweep.run_points` (None when
+    disabled)."""
+    if not enabled:
+        yield None
+        return
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    columns = (TextColumn(label), BarColumn(), MofNCompleteColumn(), TextColumn(unit),
+               TimeElapsedColumn(), TimeRemainingColumn())
+    with Progress(*columns, console=Console(stderr=True), transient=True) as bar:
+        task = bar.add_task(label, total=None)
+
+        def callback(done: int, total: int) -> None:
+            bar.update(task, completed=done, total=total)
+
+        yield callback

@@ -7,8 +7,6 @@ The study file is read and run by :mod:`maglevsim.study` (imported when the comm
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 import click
@@ -18,6 +16,7 @@ from .common import (
     WriteError,
     compile_notice,
     figure_format,
+    points_progress,
     save_figure,
     warn,
     writable_file,
@@ -30,31 +29,9 @@ _OPTIONS = {"workers": "--workers", "checkpoint": "--checkpoint", "address": "--
             "scheduler": "--dask"}
 
 
-@contextmanager
-def _progress(enabled: bool) -> Iterator[Callable[[int, int], None] | None]:
-    """A rich progress bar with ETA on stderr; yields the ``progress(done, total)`` callback."""
-    if not enabled:
-        yield None
-        return
-    from rich.console import Console
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
-
-    columns = (TextColumn("study"), BarColumn(), MofNCompleteColumn(), TextColumn("points"),
-               TimeElapsedColumn(), TimeRemainingColumn())
-    with Progress(*columns, console=Console(stderr=True), transient=True) as bar:
-        task = bar.add_task("study", total=None)
-
-        def callback(done: int, total: int) -> None:
-            bar.update(task, completed=done, total=total)
-
-        yield callback
+def _progress(enabled: bool):
+    """The progress bar of the command (:func:`.common.points_progress`)."""
+    return points_progress(enabled, "study", "points")
 
 
 @click.command("study")

@@ -7,8 +7,6 @@ from __future__ import annotations
 
 import math
 import sys
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 import click
@@ -26,6 +24,7 @@ from .common import (
     fmt,
     load_cli_case,
     option_names,
+    points_progress,
     save_figure,
     warn,
     writable_file,
@@ -85,31 +84,9 @@ with 0 < START < STOP (STOP=0.5 is below START=1)
     return np.linspace(start, stop, num)
 
 
-@contextmanager
-def _sweep_progress(enabled: bool) -> Iterator[Callable[[int, int], None] | None]:
-    """A rich progress bar on stderr; yields the ``progress(done, total)`` callback."""
-    if not enabled:
-        yield None
-        return
-    from rich.console import Console
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
-
-    columns = (TextColumn("sweeping"), BarColumn(), MofNCompleteColumn(),
-               TextColumn("speeds"), TimeElapsedColumn(), TimeRemainingColumn())
-    with Progress(*columns, console=Console(stderr=True), transient=True) as bar:
-        task = bar.add_task("sweeping", total=None)
-
-        def callback(done: int, total: int) -> None:
-            bar.update(task, completed=done, total=total)
-
-        yield callback
+def _sweep_progress(enabled: bool):
+    """The progress bar of the command (:func:`.common.points_progress`)."""
+    return points_progress(enabled, "sweeping", "speeds")
 
 
 def _print_sweep(sw, label: str) -> None:
