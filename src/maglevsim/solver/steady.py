@@ -45,21 +45,9 @@ from .schemes import Scheme, get_scheme
 from .system import System, units_behind
 from .timestep import StepChoice
 
-
-@dataclass
-class Chunk:
-    """Histories of one unit period, first axis time (values at step starts)."""
-
-    y: np.ndarray  # (n, n_vehicle)
-    yd: np.ndarray
-    ydd: np.ndarray
-    q: np.ndarray  # (n, n_slots, n_modes)
-    qd: np.ndarray
-    force: np.ndarray  # (n, n_magnets)
-    u: np.ndarray  # (n, n_magnets)
-    passes: np.ndarray  # (n,)
-    e: np.ndarray  # (n, n_extra)
-    probe: np.ndarray  # (n, n_slots, n_probes, 3)
+#: the histories of one kernel call (one unit period, or a piece of it): a
+#: :class:`~.model.History`, first axis time (values at step starts)
+Chunk = History
 
 
 @dataclass
@@ -165,9 +153,7 @@ def advance_chunk(system: System, scheme: Scheme | str, n_steps: int, dt: float,
     e = np.zeros(nmag * model.extra.per_magnet) if e is None else e
     if out is not None and out.y.shape[0] >= n_steps and out.e.shape[1] == e.size \
             and out.probe.shape[2] == model.probes.n:
-        k = n_steps  # leading rows of each buffer: still C-contiguous
-        h = History(out.y[:k], out.yd[:k], out.ydd[:k], out.q[:k], out.qd[:k], out.force[:k],
-                    out.u[:k], out.passes[:k], out.e[:k], out.probe[:k])
+        h = History(*(a[:n_steps] for a in out))  # leading rows: still C-contiguous
     else:
         h = new_history(n_steps, nv, ns, nm, nmag, e.size, model.probes.n)
     if accel == 0.0:
@@ -178,8 +164,7 @@ def advance_chunk(system: System, scheme: Scheme | str, n_steps: int, dt: float,
         motion = Motion(MOTION_ACCELERATING, float(x_front0), float(speed), float(accel))
     model = model._replace(shapes=shapes, motion=motion)
     done = select_kernel(model, kernel)(model, n_steps, State(y, yd, q, qd, e), h)
-    return Chunk(y=h.y, yd=h.yd, ydd=h.ydd, q=h.q, qd=h.qd, force=h.force, u=h.u,
-                 passes=h.passes, e=h.e, probe=h.probe), done
+    return h, done
 
 
 def is_passive(model: Model) -> bool:
