@@ -217,7 +217,7 @@ WRITE_CASES = [
                                                 "2", "--speed", "50:50:1", "--out",
                                                 "/proc/maglevsim-test.nc"], False, False, 2,
      "--out='/proc/maglevsim-test.nc' is not allowed: expected a file in a writable"),
-    # HDF5 can crash (SIGSEGV) tearing down a file whose writes failed: still exit 1, one line
+    # a netCDF file on a failing disk: one line, exit 1 (HDF5 never sees the failing write)
     ("sweep --out netCDF, file too large", ["sweep", "--preset", "cai-chen", "--modes", "2",
                                             "--speed", "50:60:2", "--coupling", "uncoupled",
                                             "--out", "{tmp}/s.nc"], False, True, 1,

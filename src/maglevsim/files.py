@@ -9,7 +9,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import IO
 
-__all__ = ["atomic_write", "atomic_path", "request_fast_exit", "fast_exit_requests"]
+__all__ = ["atomic_write", "atomic_path"]
 
 
 def _named(exc: OSError, path: Path) -> OSError:
@@ -72,21 +72,3 @@ def atomic_write(path: str | os.PathLike,
         os.fsync(fh.fileno())
     return Path(path)
 
-
-_FAST_EXIT = 0  # requests so far in this process
-
-
-def request_fast_exit() -> None:
-    """Note that a library's state is unsafe to tear down (an HDF5 file whose writes failed:
-    closing it at interpreter exit can crash the process). The command-line entry point then
-    ends with ``os._exit`` after flushing its output, instead of the interpreter's cleanup;
-    the Python API is unaffected."""
-    global _FAST_EXIT
-    _FAST_EXIT += 1
-
-
-def fast_exit_requests() -> int:
-    """How many times :func:`request_fast_exit` was called in this process (the CLI compares
-    the count before and after a command, so only a command that failed such a write ends
-    the process without the teardown)."""
-    return _FAST_EXIT

@@ -47,7 +47,6 @@ True
 
 from __future__ import annotations
 
-import errno
 import gc
 import io as _io
 import json
@@ -65,11 +64,12 @@ import xarray as xr
 from . import __version__, schema
 from .config import case_from_dict, case_to_toml
 from .errors import MISSING, ParameterError, Shown
-from .files import atomic_path, request_fast_exit
+from .files import atomic_write
 from .results import Result, SolverInfo, run_message
 from .sweep import SweepResult
 
-__all__ = ["save", "load", "to_xarray", "from_xarray", "result_to_xarray", "result_from_xarray",
+__all__ = ["save", "load", "write_netcdf", "to_xarray", "from_xarray", "result_to_xarray",
+           "result_from_xarray",
            "sweep_to_xarray", "sweep_from_xarray", "check_dataset", "ResultFileError", "FORMAT",
            "ENGINE", "NONFINITE_OK"]
 
@@ -432,8 +432,11 @@ def from_xarray(ds: xr.Dataset) -> Result | SweepResult:
 def save(obj: Result | SweepResult, path: str | os.PathLike) -> Path:
     """Write ``obj`` to the netCDF file ``path`` (engine ``h5netcdf``), atomically.
 
-    The file is written under a temporary name in the same directory and moved into place with
-    :func:`os.replace`: an interrupted write never leaves a truncated file at ``path``.
+    The file is built in memory and written under a temporary name in the same directory, then
+    moved into place with :func:`os.replace`: an interrupted write never leaves a truncated
+    file at ``path``, and a failing disk (full, a file-size limit) is a plain ``OSError`` of
+    that write. (HDF5 never sees the failing disk: when its own writes fail, it prints
+    tracebacks while freeing its objects and can crash the process when it closes the file.)
 
     Returns
     -------
@@ -443,41 +446,17 @@ def save(obj: Result | SweepResult, path: str | os.PathLike) -> Path:
     Raises
     ------
     OSError
-        If the directory cannot be written.
+        If the file cannot be written.
     """
-    path = Path(path)
-    ds = to_xarray(obj)
-    with atomic_path(path) as tmp:
-        _write_netcdf(ds, tmp)
-    return path
+    return write_netcdf(to_xarray(obj), path)
 
 
-def _write_netcdf(ds, tmp) -> None:
-    """``ds.to_netcdf(tmp)``; a failed write (disk full, file too large) is one OSError.
-
-    HDF5 can crash the process (SIGSEGV) when it frees the objects of a file whose writes
-    failed, and h5py prints tracebacks of failed frees on stderr. So the failed write's objects
-    are kept alive (with the original exception, in ``_FAILED_WRITES``), the error is raised
-    again as one OSError without them, and the CLI ends without the interpreter's teardown
-    (:func:`maglevsim.files.request_fast_exit`).
-    """
-    hook, stderr = sys.unraisablehook, sys.stderr
-    sys.unraisablehook = lambda _unraisable: None
-    sys.stderr = _io.StringIO()  # h5py prints the tracebacks of failed frees here
-    try:
-        ds.to_netcdf(tmp, engine=ENGINE)
-    except Exception as exc:  # noqa: BLE001 - re-raised as one OSError
-        request_fast_exit()
-        _FAILED_WRITES.append(exc)  # its traceback holds the file's objects: never freed
-        if isinstance(exc, OSError) and exc.errno is not None:
-            raise OSError(exc.errno, exc.strerror or str(exc)) from None
-        raise OSError(errno.EIO, str(exc) or type(exc).__name__) from None
-    finally:
-        sys.unraisablehook, sys.stderr = hook, stderr
-
-
-#: the exceptions of failed netCDF writes, kept so that their HDF5 objects are never freed
-_FAILED_WRITES: list[BaseException] = []
+def write_netcdf(ds: xr.Dataset, path: str | os.PathLike) -> Path:
+    """Write the Dataset ``ds`` to the netCDF file ``path`` as :func:`save` does: built in
+    memory by ``h5netcdf``, then written atomically (:func:`maglevsim.files.atomic_write`)."""
+    buf = _io.BytesIO()
+    ds.to_netcdf(buf, engine=ENGINE)  # type: ignore[call-overload]  # a file object: allowed
+    return atomic_write(path, buf.getvalue())
 
 
 def _read_quietly(p: Path) -> tuple[xr.Dataset | None, str | None]:

@@ -682,13 +682,9 @@ def _dataset(study: Study, items: list, points: list[dict]):
 # ---------------------------------------------------------------------------------- files
 def save(ds, path: str | os.PathLike) -> Path:
     """Write a study's dataset to the netCDF file ``path`` (h5netcdf), atomically."""
-    from .files import atomic_path
-    from .io import _write_netcdf
+    from .io import write_netcdf
 
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        _write_netcdf(ds, tmp)
-    return path
+    return write_netcdf(ds, path)
 
 
 def load(path: str | os.PathLike):

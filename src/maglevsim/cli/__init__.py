@@ -64,19 +64,5 @@ cli.add_command(study_command)
 
 def main(argv: list[str] | None = None) -> None:
     """Entry point of the ``maglevsim`` command (exits the process)."""
-    from ..files import fast_exit_requests
-
     os.environ.setdefault("MPLBACKEND", "Agg")  # files only: never open a window
-    before = fast_exit_requests()
-    try:
-        cli.main(args=argv, prog_name="maglevsim")
-    except SystemExit as exc:
-        if fast_exit_requests() > before:  # a failed HDF5 write: skip the teardown (crashes)
-            for stream in (sys.stdout, sys.stderr):
-                try:
-                    stream.flush()
-                except Exception:  # noqa: BLE001 - the exit code is what matters now
-                    pass
-            code = exc.code
-            os._exit(code if isinstance(code, int) else (0 if code is None else 1))
-        raise
+    cli.main(args=argv, prog_name="maglevsim")

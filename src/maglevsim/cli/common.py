@@ -69,6 +69,16 @@ class Interrupted(click.ClickException):
 
     exit_code = 130
 
+    @classmethod
+    def with_checkpoint(cls, done: int, total: int, unit: str,
+                        checkpoint: Path | None) -> Interrupted:
+        """``interrupted``, and with a checkpoint directory how much of the work it keeps."""
+        kept = ""
+        if checkpoint is not None:
+            kept = (f"; {done} of {total} {unit} are kept in {checkpoint} (rerun the same "
+                    "command to resume)")
+        return cls("interrupted" + kept)
+
 
 class WriteError(click.ClickException):
     """An output could not be written (``path`` None: standard output); exit code 1."""

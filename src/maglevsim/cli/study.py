@@ -100,11 +100,8 @@ def study_command(study_file: Path | None, out: Path | None, plot_path: Path | N
                         scheduler="dask" if dask_address is not None else "processes",
                         address=dask_address, checkpoint=checkpoint, progress=progress)
     except KeyboardInterrupt:
-        kept = ""
-        if checkpoint is not None:
-            kept = (f"; {done[0]} of {spec.n_points} points are kept in {checkpoint} (rerun "
-                    "the same command to resume)")
-        raise Interrupted("interrupted" + kept) from None
+        raise Interrupted.with_checkpoint(done[0], spec.n_points, "points", checkpoint) \
+            from None
     except ParameterError as exc:
         raise exc.renamed(_OPTIONS) from None
     n_bad = int((ds["steady_state"] == 0).sum())

@@ -208,11 +208,7 @@ def sweep_command(case_file: Path | None, preset: str | None, n_cars: int | None
                            address=dask_address, checkpoint=checkpoint, progress=progress)
     except KeyboardInterrupt:
         # the pool is shut down and every finished point is in the checkpoint directory
-        kept = ""
-        if checkpoint is not None:
-            kept = (f"; {done[0]} of {len(values)} speeds are kept in {checkpoint} (rerun the "
-                    "same command to resume)")
-        raise Interrupted("interrupted" + kept) from None
+        raise Interrupted.with_checkpoint(done[0], len(values), "speeds", checkpoint) from None
     except ParameterError as exc:
         # the sweep's own arguments are always named after their options
         names = {**option_names(given), **SWEEP_OPTIONS}
