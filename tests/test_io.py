@@ -131,12 +131,11 @@ def test_save_replaces_atomically(result, sweep_result, tmp_path, monkeypatch):
     io.save(sweep_result, path)
     old = path.read_bytes()
 
-    def broken(self, target, **kwargs):
-        with open(target, "wb") as f:
-            f.write(b"\x89HDF half a file")
+    def broken(fd):  # the disk fills while the temporary file is written
         raise OSError("disk full")
 
-    monkeypatch.setattr(xr.Dataset, "to_netcdf", broken)
+    # the file is built in memory and reaches the disk through files.atomic_write
+    monkeypatch.setattr("maglevsim.files.os.fsync", broken)
     with pytest.raises(OSError, match="disk full"):
         io.save(result, path)
     assert path.read_bytes() == old  # the previous file is untouched
