@@ -10,6 +10,8 @@ checkpoint file exists, SIGINT goes to its process group (what Ctrl-C at a termi
 to the main process only; the time until the process has exited is measured, with its exit
 code (130 expected) and whether its workers are gone. Best and worst of ``R`` (default 3) runs
 per row; the tests (``tests/test_interrupts.py``) check the behaviour, this script the time.
+A sweep that finished before the signal (a fast or idle machine: 0 in "exit codes") is shown,
+not failed: a benchmark reports, the tests judge.
 """
 
 from __future__ import annotations
@@ -82,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
         times = [t for t, _ in runs]
         codes = sorted({c for _, c in runs})
         met = max(times) <= TARGET and codes == [130]
-        ok &= codes == [130]
+        ok &= bool(codes)  # a row that ran; an exit code other than 130 shows in its table
         print(f"{label:<22}{min(times):>10.2f}{max(times):>11.2f}"
               f"{','.join(map(str, codes)):>12}{TARGET:>8.1f}  {'yes' if met else 'NO'}")
     return 0 if ok else 1

@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -37,3 +43,26 @@ def run_window(case: ms.Case, speed: float, scheme: str, dt: float, t_end: float
 @pytest.fixture(scope="session")
 def table1_single() -> ms.Case:
     return ms.presets.cai_chen()
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_sessionstart(session: pytest.Session) -> None:
+    """With pytest-xdist (``-n``), compile the kernels once in the controller on a cold cache
+    before the workers start (``tests/warm_kernels.py`` says why); a serial run compiles as it
+    goes, as a user's first run does."""
+    if os.environ.get("PYTEST_XDIST_WORKER") or not getattr(session.config.option,
+                                                            "numprocesses", None):
+        return
+    from maglevsim.solver import _cache
+
+    if _cache.kernels_cached() is not False:
+        return
+    reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+    if reporter is not None:
+        reporter.write_line(f"compiling the solver kernels once, before the workers start "
+                            f"(cold cache: {_cache.cache_dir()})")
+    t = time.perf_counter()
+    subprocess.run([sys.executable, str(Path(__file__).with_name("warm_kernels.py"))],
+                   check=True, timeout=1800)
+    if reporter is not None:
+        reporter.write_line(f"compiled in {time.perf_counter() - t:.0f} s")

@@ -1,12 +1,15 @@
-"""Smoke tests of the benchmark suite in bench/ (``--quick``; no assertion on timings).
+"""Smoke tests of the benchmark suite in bench/ (``--quick``): each script runs and prints its
+table. No assertion on a timing or on whether a target is met: a benchmark reports, it does not
+judge (its exit code fails only on a wrong result, e.g. two kernels that disagree).
 
-``bench/run.py --quick`` runs every script once (each in its own subprocess) and prints their
-tables; it is run **once** for this module and each test checks its part of the output, so no
-script runs twice.
+Each script runs once, in its own subprocess and its own test (so that pytest-xdist spreads
+them over the workers); ``bench/run.py --quick``, which runs them all again in turn, is checked
+under the ``slow`` marker.
 """
 
 from __future__ import annotations
 
+import functools
 import re
 import subprocess
 import sys
@@ -81,11 +84,14 @@ class SuiteRun:
         return self.section(name)
 
 
-@pytest.fixture(scope="module")
-def suite() -> SuiteRun:
-    proc = subprocess.run([sys.executable, str(BENCH / "run.py"), "--quick"],
-                          capture_output=True, text=True, timeout=900, cwd=BENCH.parent)
-    return SuiteRun(proc)
+@functools.cache
+def quick(name: str) -> str:
+    """The output of ``bench/<name> --quick`` (run once per test process), after checking that
+    it exited 0."""
+    proc = subprocess.run([sys.executable, str(BENCH / name), "--quick"], capture_output=True,
+                          text=True, timeout=900, cwd=BENCH.parent)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return proc.stdout
 
 
 def _header_line(out: str, first: str) -> str:
@@ -95,8 +101,8 @@ def _header_line(out: str, first: str) -> str:
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
-def test_bench_quick_runs(suite, name):
-    out = suite.check_ran(name)
+def test_bench_quick_runs(name):
+    out = quick(name)
     for text in EXPECTED[name]:
         assert text in out, f"{text!r} missing from the output of {name}:\n{out}"
     # the table has its header, a rule under it and at least one row
@@ -106,20 +112,20 @@ def test_bench_quick_runs(suite, name):
     assert lines[i + 2].strip() and not set(lines[i + 2].replace(" ", "")) <= {"-"}
 
 
-def test_core_quick_runs(suite):
-    out = suite.check_ran("core.py")
+def test_core_quick_runs_and_reports_flops():
+    out = quick("core.py")
     assert "case" in out and "kernel steps/s" in out and "numpy steps/s" in out
     assert "speed-up" in out and "max rel diff" in out
     assert "(a) 2 cars x 8 magnets" in out and "(b) 1 car x 1 magnet" in out
-
-
-def test_core_quick_reports_flops(suite):
-    out = suite.check_ran("core.py")
     assert "flops/step" in out and "GFLOP/s" in out
     assert "attainable on one core" in out
 
 
-def test_run_all_quick(suite):
+@pytest.mark.slow
+def test_run_all_quick():
+    proc = subprocess.run([sys.executable, str(BENCH / "run.py"), "--quick"],
+                          capture_output=True, text=True, timeout=1800, cwd=BENCH.parent)
+    suite = SuiteRun(proc)
     assert suite.returncode == 0, suite.stdout + suite.stderr
     out = suite.stdout
     for name in SCRIPTS:

@@ -25,14 +25,75 @@ psutil = pytest.importorskip("psutil")
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 ENV = {**os.environ, "PYTHONPATH": os.pathsep.join([SRC, os.environ.get("PYTHONPATH", "")])}
 
-#: a case whose points take about half a second each (a small explicit step)
-SLOW_CASE = 'preset = "cai-chen"\n[guideway]\nn_modes = 2\n[solver]\ndt = 5e-6\n'
+#: a small case: its points are quick; the tests that need a point still running when the
+#: signal arrives hold it (HOLD_SITE below), so that nothing here depends on the machine's speed
+SLOW_CASE = 'preset = "cai-chen"\n[guideway]\nn_modes = 2\n'
 SPEEDS = "20:35:4"
 N_SPEEDS = 4
+#: the point that is never held (the first of SPEEDS): it finishes, the others wait
+FREE_SPEED = 20.0
+
+#: ``sitecustomize`` for the commands under test (and their spawned workers, which inherit
+#: PYTHONPATH and the environment): the sweep's work function waits, before a point at any
+#: speed but MAGLEVSIM_TEST_FREE_SPEED, until the file MAGLEVSIM_TEST_HOLD exists. A held
+#: point cannot finish before the test signals, however fast or loaded the machine: by
+#: construction, not by timing. (The wrapper keeps the function's module and name, so it
+#: pickles to the worker by reference as the original does.)
+HOLD_SITE = """
+import functools, importlib.util, os, sys, time
+HOLD = os.environ.get("MAGLEVSIM_TEST_HOLD")
+TARGET, FUNC = "maglevsim.sweep", "_run_point"
+
+class _HoldFinder:
+    def find_spec(self, name, path=None, target=None):
+        if name != TARGET:
+            return None
+        sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(name)
+        run_module = spec.loader.exec_module
+
+        def exec_module(module):
+            run_module(module)
+            work = getattr(module, FUNC)
+
+            @functools.wraps(work)
+            def held(payload):
+                free = float(os.environ.get("MAGLEVSIM_TEST_FREE_SPEED", "nan"))
+                end = time.monotonic() + 600  # a guard: never outlive a forgotten test
+                while payload[2] != free and not os.path.exists(HOLD) and time.monotonic() < end:
+                    time.sleep(0.01)
+                return work(payload)
+
+            setattr(module, FUNC, held)
+        spec.loader.exec_module = exec_module
+        return spec
+
+if HOLD:
+    sys.meta_path.insert(0, _HoldFinder())
+"""
 
 
-def maglevsim(*args: str, **kw) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "maglevsim", *args], env=ENV,
+@pytest.fixture
+def held(tmp_path) -> Path:
+    """Hold every point but the one at FREE_SPEED (HOLD_SITE); create the returned file to
+    release them."""
+    site = tmp_path / "site"
+    site.mkdir()
+    (site / "sitecustomize.py").write_text(HOLD_SITE)
+    release = tmp_path / "release"
+    ENV_HELD.clear()
+    ENV_HELD.update(ENV, MAGLEVSIM_TEST_HOLD=str(release),
+                    MAGLEVSIM_TEST_FREE_SPEED=repr(FREE_SPEED),
+                    PYTHONPATH=os.pathsep.join([str(site), ENV["PYTHONPATH"]]))
+    return release
+
+
+#: the environment of held commands (filled by the ``held`` fixture)
+ENV_HELD: dict[str, str] = {}
+
+
+def maglevsim(*args: str, env: dict | None = None, **kw) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "maglevsim", *args], env=env or ENV,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             start_new_session=True, **kw)
 
@@ -111,9 +172,9 @@ def interrupt(proc: subprocess.Popen, whom: str) -> tuple[float, list]:
 
 
 @pytest.mark.parametrize("whom", ["group", "main"])
-def test_ctrl_c_while_points_run(slow_case, tmp_path, whom):
+def test_ctrl_c_while_points_run(slow_case, tmp_path, whom, held):
     ckpt = tmp_path / "ckpt"
-    proc = maglevsim("sweep", *sweep_args(slow_case, tmp_path))
+    proc = maglevsim("sweep", *sweep_args(slow_case, tmp_path), env=ENV_HELD)
     assert wait_until(lambda: glob.glob(str(ckpt / "point-*.json")), 60), proc.communicate()
     before = {p: os.stat(p).st_mtime_ns for p in glob.glob(str(ckpt / "point-*.json"))}
     _, workers = interrupt(proc, whom)
@@ -128,6 +189,7 @@ def test_ctrl_c_while_points_run(slow_case, tmp_path, whom):
     after = {p: os.stat(p).st_mtime_ns for p in glob.glob(str(ckpt / "point-*.json"))}
     assert before.items() <= after.items()  # every finished point kept, untouched
     if whom == "group":  # the rerun resumes: the kept points are not computed again
+        held.touch()  # (nothing is held any more)
         rerun = maglevsim("sweep", *sweep_args(slow_case, tmp_path))
         out, err = rerun.communicate(timeout=120)
         assert rerun.returncode == 0, err
@@ -135,8 +197,8 @@ def test_ctrl_c_while_points_run(slow_case, tmp_path, whom):
         assert len(final) == N_SPEEDS and after.items() <= final.items()
 
 
-def test_ctrl_c_while_workers_start(slow_case, tmp_path):
-    proc = maglevsim("sweep", *sweep_args(slow_case, tmp_path))
+def test_ctrl_c_while_workers_start(slow_case, tmp_path, held):
+    proc = maglevsim("sweep", *sweep_args(slow_case, tmp_path), env=ENV_HELD)
     assert wait_until(lambda: workers_of(proc.pid), 60, step=0.005)
     time.sleep(0.1)  # the workers are importing maglevsim
     workers = descendants(proc.pid)
@@ -174,10 +236,10 @@ if __name__ == "__main__":
 """
 
 
-def test_api_keyboard_interrupt(slow_case, tmp_path):
+def test_api_keyboard_interrupt(slow_case, tmp_path, held):
     script = tmp_path / "api.py"
     script.write_text(textwrap.dedent(API_SCRIPT))
-    out = subprocess.run([sys.executable, str(script), str(slow_case)], env=ENV,
+    out = subprocess.run([sys.executable, str(script), str(slow_case)], env=ENV_HELD,
                          capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     word, dt, n, left = out.stdout.split(maxsplit=3)
@@ -186,8 +248,8 @@ def test_api_keyboard_interrupt(slow_case, tmp_path):
     assert "Traceback" not in out.stderr, out.stderr
 
 
-def test_workers_exit_with_a_killed_parent(slow_case, tmp_path):
-    proc = maglevsim("sweep", *sweep_args(slow_case, tmp_path))
+def test_workers_exit_with_a_killed_parent(slow_case, tmp_path, held):
+    proc = maglevsim("sweep", *sweep_args(slow_case, tmp_path), env=ENV_HELD)
     assert wait_until(lambda: len(workers_of(proc.pid)) >= 2, 60)
     time.sleep(1.0)  # the workers have started their points
     workers = descendants(proc.pid)  # and the resource tracker

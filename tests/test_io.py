@@ -204,41 +204,82 @@ OLD_CASE = ms.presets.cai_chen(n_cars=2, n_magnets=1, n_modes=3,
                                guideway="two-span").with_solver(support_record="entering")
 
 
-def test_a_layout_1_result_file_still_loads():
+#: a fresh run against an old file: counters exactly, floats within the golden tolerance
+#: (rtol 1e-9 of each array's scale: tests/golden/cases.py says why; the file was written on
+#: another CPU, so the last bits may differ)
+RTOL = 1e-9
+
+
+def assert_close_to_scale(a, b, name: str) -> None:
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    assert a.shape == b.shape, name
+    scale = max(np.abs(a).max(initial=0.0), np.abs(b).max(initial=0.0))
+    np.testing.assert_allclose(a, b, rtol=RTOL, atol=RTOL * scale, err_msg=name)
+
+
+RESULT_ARRAYS = {"displacement": "displacement", "velocity": "velocity",
+                 "acceleration": "acceleration", "magnet_force": "magnet_force",
+                 "guideway_input": "guideway_input", "unit_modal": "unit_modal",
+                 "max_deflection": "peak_deflection", "unit_peaks": "unit_peaks"}
+
+
+def test_a_layout_1_result_file_loads_its_stored_arrays_exactly():
     with xr.open_dataset(DATA / "format1-result.nc", engine="h5netcdf") as raw:
         assert raw.attrs["maglevsim_format"] == 1 and "peak_deflection" in raw
-        stored = raw["peak_deflection"].values
+        stored = {name: raw[var].values for name, var in RESULT_ARRAYS.items()}
+        stored["time"] = raw["time"].values
     old = io.load(DATA / "format1-result.nc")
     assert isinstance(old, ms.Result) and old.case == OLD_CASE
-    assert np.array_equal(old.max_deflection, stored)
+    for name, values in stored.items():
+        got = getattr(old, name)
+        assert got.dtype == values.dtype and np.array_equal(got, values), name
+
+
+def test_a_layout_1_result_file_agrees_with_a_fresh_run():
+    old = io.load(DATA / "format1-result.nc")
     new = ms.simulate(OLD_CASE, speed_ratio=0.3, coupling="uncoupled")
-    for name in ("time", "displacement", "acceleration", "magnet_force", "unit_modal",
-                 "max_deflection", "unit_peaks"):
-        assert np.array_equal(getattr(old, name), getattr(new, name)), name
-    assert old.deflection_ratio == new.deflection_ratio
-    assert old.solver.dt == new.solver.dt and old.solver.dt_aligned == new.solver.dt_aligned
+    for name in ("time", *RESULT_ARRAYS):
+        assert_close_to_scale(getattr(old, name), getattr(new, name), name)
+    assert old.deflection_ratio.keys() == new.deflection_ratio.keys()
+    for key, value in old.deflection_ratio.items():
+        assert_close_to_scale(value, new.deflection_ratio[key], f"deflection_ratio {key}")
+    assert_close_to_scale(old.solver.dt, new.solver.dt, "dt")
+    assert old.solver.dt_aligned == new.solver.dt_aligned
     assert old.solver.n_slots == new.solver.n_slots
     assert old.solver.message == new.solver.message == "steady state after 10 units"
 
 
-def test_a_layout_1_sweep_file_still_loads():
+def test_a_layout_1_sweep_file_loads_its_stored_arrays_exactly():
     with xr.open_dataset(DATA / "format1-sweep.nc", engine="h5netcdf") as raw:
         assert raw.attrs["maglevsim_format"] == 1 and "max_car_accel" in raw
-        stored = raw["max_car_accel"].values
+        stored = {"max_car_acceleration": raw["max_car_accel"].values,
+                  "max_deflection": raw["max_deflection"].values,
+                  "a_w": raw["a_w"].values, "dt": raw["dt"].values,
+                  "units_simulated": raw["units_simulated"].values}
+        car_rms = raw["extra_car_rms"].values
     old = io.load(DATA / "format1-sweep.nc")
     assert isinstance(old, SweepResult) and old.case == OLD_CASE
-    assert np.array_equal(old.max_car_acceleration, stored)
+    assert np.array_equal(old.max_car_acceleration, stored.pop("max_car_acceleration"))
+    for name, values in stored.items():
+        assert np.array_equal(old.data[name], values), name
     assert old.extra["car_rms"].shape == (2, 2)
+    assert np.array_equal(old.extra["car_rms"], car_rms)
+
+
+def test_a_layout_1_sweep_file_agrees_with_a_fresh_sweep():
+    old = io.load(DATA / "format1-sweep.nc")
     new = sweep(OLD_CASE, speed_ratio=[0.3, 0.5], coupling="uncoupled")
-    for name in ("max_deflection", "max_car_acceleration",
-                 "max_magnet_acceleration_magnet_idx", "a_w", "units_simulated", "dt"):
-        assert np.array_equal(old.data[name], new.data[name]), name
+    for name in ("max_magnet_acceleration_magnet_idx", "units_simulated"):
+        assert np.array_equal(old.data[name], new.data[name]), name  # integers: exactly
+    for name in ("max_deflection", "max_car_acceleration", "a_w", "dt"):
+        assert_close_to_scale(old.data[name], new.data[name], name)
     assert old.dt_criterion == new.dt_criterion
     # the peak to peak is now taken over the last (steady) unit period only (issue 9), not
     # over the whole reported passage: never larger, and the same to the steady-state
     # tolerance (measured: 8.5e-8 relative at most for these points)
     p_old, p_new = (r.data["car_acceleration_peak_to_peak"] for r in (old, new))
-    assert np.all(p_new <= p_old) and np.allclose(p_new, p_old, rtol=1e-4, atol=0.0)
+    assert np.all(p_new <= p_old * (1 + RTOL)) and np.allclose(p_new, p_old, rtol=1e-4,
+                                                               atol=0.0)
 
 
 def test_the_schema_tables_match_the_classes():

@@ -59,6 +59,7 @@ def test_every_block_is_known():
             assert not re.search(r"^\s*(make|maglevsim reproduce)\b", body, re.M), body
 
 
+@pytest.mark.slow  # 60-85 s: `make test-slow` (and CI) runs it
 def test_readme_blocks_run_in_order(tmp_path):
     """Python blocks as one script first (the API, then the sweep), then the shell blocks."""
     env = _env(tmp_path)

@@ -129,14 +129,20 @@ def test_compile_notice_is_one_line_on_a_cold_cache(monkeypatch, capsys):
 
 
 # ---------------------------------------------------------------------------------- Ctrl-C
-#: a real SIGINT while the given module is being imported (deterministic: from an import hook)
+#: a real SIGINT while the given module is being imported (deterministic: from an import hook,
+#: directed at the importing thread itself, so that it is delivered before pthread_kill returns
+#: and its KeyboardInterrupt is raised inside the hook, however loaded the machine; a
+#: process-directed os.kill may land on another thread and be handled only later)
 _INTERRUPT = """
-import os, signal, sys, time
+import signal, sys, threading, time
 class Hook:
     def find_spec(self, name, path=None, target=None):
         if name == {module!r}:
-            os.kill(os.getpid(), signal.SIGINT)
-            time.sleep(1)  # the signal's KeyboardInterrupt is raised here
+            signal.pthread_kill(threading.get_ident(), signal.SIGINT)
+            end = time.monotonic() + 60
+            while time.monotonic() < end:  # not reached: the KeyboardInterrupt is raised above
+                time.sleep(0.01)
+            sys.exit("the SIGINT was not delivered")
         return None
 sys.meta_path.insert(0, Hook())
 sys.argv = ["maglevsim"] + {argv!r}

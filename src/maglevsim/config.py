@@ -347,8 +347,8 @@ def _any_preset() -> str:
 
 def _build(model: CaseFile, d: dict[str, Any], base_dir: str | os.PathLike | None = None,
            modal_arrays: dict[str, Any] | None = None) -> Case:
-    given = {t: (getattr(model, t).given() if getattr(model, t) is not None else {})
-             for t in _TABLES}
+    given: dict[str, dict[str, Any]] = {
+        t: (getattr(model, t).given() if getattr(model, t) is not None else {}) for t in _TABLES}
     veh, gw, sol = given["vehicle"], given["guideway"], given["solver"]
     modal = has_modal_keys(gw, "guideway")  # user modal data (config_modal.py)
     bases: dict[str, Any] = {t: None for t in _TABLES}

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 
@@ -197,7 +198,7 @@ def paper_sweeps(name: str, preset: str, table1: str, speeds: dict[str, tuple],
     from . import study as studies  # study files: config (pydantic) only for reproduce
 
     st = studies.load_study(studies.shipped(name))
-    base = dict(st.base, preset=preset)
+    base: dict[str, Any] = dict(st.base, preset=preset)
     base["preset_options"] = {**base.get("preset_options", {}), "table1": table1}
     linked = dict(st.linked)
     for path, value in fixed.items():
