@@ -24,8 +24,8 @@ import numpy as np
 from _common import best_of, print_banner, print_table
 
 import maglevsim as ms
-from maglevsim.modal_data import modal_guideway
-from maglevsim.viaduct import SpeedProfile
+from maglevsim.model.modal_data import modal_guideway
+from maglevsim.model.viaduct import SpeedProfile
 
 HEADER = ("units", "motion", "n_x", "passage (ms)", "ratio to built-in", "max peak diff")
 

@@ -39,7 +39,7 @@ from pathlib import Path
 
 import maglevsim as ms
 from maglevsim.config import load_default_case
-from maglevsim.irregularity import Irregularity
+from maglevsim.model.irregularity import Irregularity
 from maglevsim.rough import simulate_rough
 
 SPEED = 100.0

@@ -63,8 +63,8 @@ def _runner(case, kind: str, quick: bool):
                             input=profile_input(xs, 1e-3 * np.sin(xs / 2.7)))
         return lambda c: run_units(system, 100.0, "coupled", step, c.solver, units,
                                    np.array([0.5]), extensions=ext)
+    from maglevsim.model.viaduct import Viaduct
     from maglevsim.passage import simulate_passage
-    from maglevsim.viaduct import Viaduct
 
     via = Viaduct.series(case.guideway, 2 if quick else 5, approach=5.0, exit=5.0)
     return lambda c: simulate_passage(c, via, speed=100.0)

@@ -22,7 +22,7 @@ from maglevsim import budget
 from maglevsim.cli import cli
 from maglevsim.config import case_to_toml, load_case
 from maglevsim.errors import BudgetExceeded, ParameterError
-from maglevsim.params import PLAUSIBLE
+from maglevsim.model.params import PLAUSIBLE
 from maglevsim.simulate import LagWarning
 from maglevsim.solver import System, choose_step, get_scheme, slots_needed
 

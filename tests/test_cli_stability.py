@@ -8,7 +8,7 @@ from click.testing import CliRunner
 
 from maglevsim.cli import cli
 from maglevsim.ems import linear
-from maglevsim.ems.presets import ems_preset
+from maglevsim.model.ems_presets import ems_preset
 
 
 def _run(*args):

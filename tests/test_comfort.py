@@ -18,7 +18,7 @@ from scipy import signal
 
 from maglevsim import comfort as cf
 from maglevsim.errors import ParameterError
-from maglevsim.vehicle import GRAVITY
+from maglevsim.model.vehicle import GRAVITY
 
 
 def sine(freq, amp, fs, duration):
@@ -321,7 +321,7 @@ def test_comfort_summary_errors():
 
 
 def test_comfort_module_stands_alone():
-    # comfort.py imports numpy, scipy and maglevsim.errors / maglevsim.vehicle only.
+    # comfort.py imports numpy, scipy and maglevsim.errors / maglevsim.model.vehicle only.
     tree = ast.parse(Path(cf.__file__).read_text())
     mods = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
     mods |= {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}

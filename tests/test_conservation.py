@@ -14,7 +14,7 @@ gravity term is what the deflecting beam and the sinking vehicle exchange with i
 import numpy as np
 
 import maglevsim as ms
-from maglevsim.vehicle import GRAVITY
+from maglevsim.model.vehicle import GRAVITY
 
 from .conftest import run_window
 

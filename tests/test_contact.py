@@ -32,11 +32,12 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import maglevsim as ms
-from maglevsim import contact, vehicles
+from maglevsim import contact
 from maglevsim.contact import RigidContactVehicle, passage
 from maglevsim.errors import ParameterError
-from maglevsim.guideway import Guideway
-from maglevsim.vehicle import GRAVITY
+from maglevsim.model import vehicles
+from maglevsim.model.guideway import Guideway
+from maglevsim.model.vehicle import GRAVITY
 
 GW = Guideway(span_length=25.0, bending_stiffness=7.16e9, mass_per_length=1820.0, n_modes=6,
               damping_ratio=0.03)

@@ -31,9 +31,9 @@ from maglevsim.bridge.beam import shape_derivatives
 from maglevsim.contact import RigidContactVehicle
 from maglevsim.contact_passage import RigidCase, passage_step, simulate_passage
 from maglevsim.errors import ParameterError
-from maglevsim.guideway import Guideway
-from maglevsim.vehicle import GRAVITY
-from maglevsim.viaduct import SpeedProfile, Viaduct
+from maglevsim.model.guideway import Guideway
+from maglevsim.model.vehicle import GRAVITY
+from maglevsim.model.viaduct import SpeedProfile, Viaduct
 
 EPS = np.finfo(float).eps
 GW = Guideway(span_length=25.0, bending_stiffness=7.16e9, mass_per_length=1820.0, n_modes=6,
@@ -406,7 +406,7 @@ def test_bad_input_one_line_naming_the_parameter(call, name, words):
 
 def test_user_modal_data_units_are_refused_naming_the_unit():
     from maglevsim.contact_passage import _check_units
-    from maglevsim.modal_data import modal_guideway
+    from maglevsim.model.modal_data import modal_guideway
 
     x = np.linspace(0.0, 25.0, 41)
     mg = modal_guideway(x, np.sqrt(2) * np.sin(np.pi * x / 25.0)[None, :], [4.0],
@@ -497,7 +497,7 @@ def test_cli_run_spring_library_vehicle_passage_is_the_api_s(tmp_path):
     ``uncoupled`` scheme: the same numbers."""
     import json
 
-    from maglevsim import vehicles
+    from maglevsim.model import vehicles
     from maglevsim.passage import simulate_passage as passage_api
 
     path, case, viaduct = _small_case(tmp_path)

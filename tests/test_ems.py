@@ -28,7 +28,7 @@ from maglevsim.ems import EmsMagnet, EmsSuspension, GapController
 from maglevsim.ems.growth import fit_growth
 from maglevsim.ems.run import hover, transit
 from maglevsim.errors import ParameterError
-from maglevsim.vehicle import GRAVITY
+from maglevsim.model.vehicle import GRAVITY
 
 # the issue's numbers: Li et al. 2015 (magnet, gains), Wang et al. 2026 (masses, spring,
 # beam); the test only needs a plausible magnet, the presets carry the sources
@@ -419,7 +419,7 @@ def test_energy_balance_at_speed(slope):
 def test_simulate_refuses_an_ems_case():
     """simulate() is the passive steady state: an EMS case is refused in one error naming
     ems, not run with the equivalent linear primary."""
-    from maglevsim.ems.presets import ems_preset
+    from maglevsim.model.ems_presets import ems_preset
 
     case = ems_preset("ems-two-point").case()
     with pytest.raises(ParameterError, match="ems"):

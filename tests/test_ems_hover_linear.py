@@ -10,8 +10,8 @@ import pytest
 
 from maglevsim.ems import EmsSuspension, GapController, control
 from maglevsim.ems import linear as L
-from maglevsim.ems.presets import ems_preset
 from maglevsim.ems.run import hover
+from maglevsim.model.ems_presets import ems_preset
 
 
 def _case(ctrl=None, **guideway):

@@ -9,10 +9,10 @@ import pytest
 
 from maglevsim.ems import EmsMagnet, GapController
 from maglevsim.ems import linear as L
-from maglevsim.ems.presets import EMS_PRESETS, STATUSES, ems_preset, preset_data
 from maglevsim.errors import ParameterError
-from maglevsim.guideway import Guideway
-from maglevsim.vehicle import GRAVITY, Vehicle
+from maglevsim.model.ems_presets import EMS_PRESETS, STATUSES, ems_preset, preset_data
+from maglevsim.model.guideway import Guideway
+from maglevsim.model.vehicle import GRAVITY, Vehicle
 
 MAGNET = EmsMagnet(270, 0.115, 0.010, 0.001, 0.025, 1.0, 60.0, 1e4)
 PD = GapController("pd", kp=5500.0, kd=50.0, current_gain=65.0)

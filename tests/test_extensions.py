@@ -27,9 +27,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import maglevsim as ms
+from maglevsim.model.vehicle import GRAVITY
 from maglevsim.solver import System, advance_chunk, get_scheme, slots_needed
 from maglevsim.solver import model as mdl
-from maglevsim.vehicle import GRAVITY
 
 EPS = np.finfo(float).eps
 SCHEMES = ["coupled", "uncoupled", "staggered", "iterated"]

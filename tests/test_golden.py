@@ -48,7 +48,7 @@ def records(name: str) -> dict:
     return {f"{name}/{s}": golden.record(r) for s, r in runs(name, "scalar").items()}
 
 
-@pytest.mark.filterwarnings("ignore::maglevsim.plausibility.PlausibilityWarning")
+@pytest.mark.filterwarnings("ignore::maglevsim.model.plausibility.PlausibilityWarning")
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_scalar_and_vector_kernels_identical(name):
     # same machine, same run: the two compiled cores agree bit for bit, every scheme
@@ -60,7 +60,7 @@ def test_scalar_and_vector_kernels_identical(name):
         assert golden.diff_exact(golden.record(a), golden.record(b)) == [], scheme
 
 
-@pytest.mark.filterwarnings("ignore::maglevsim.plausibility.PlausibilityWarning")
+@pytest.mark.filterwarnings("ignore::maglevsim.model.plausibility.PlausibilityWarning")
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_golden_close(name):
     old = {k: v for k, v in PINNED.items() if k.startswith(name + "/")}
@@ -68,7 +68,7 @@ def test_golden_close(name):
     assert golden.diff(old, records(name)) == []
 
 
-@pytest.mark.filterwarnings("ignore::maglevsim.plausibility.PlausibilityWarning")
+@pytest.mark.filterwarnings("ignore::maglevsim.model.plausibility.PlausibilityWarning")
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_golden_identical_on_the_pinning_machine(name):
     if not EXACT:

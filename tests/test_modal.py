@@ -5,7 +5,7 @@ import pytest
 from scipy.integrate import simpson
 
 import maglevsim as ms
-from maglevsim.guideway import tan_tanh_roots
+from maglevsim.model.guideway import tan_tanh_roots
 
 
 def test_tan_tanh_roots_match_published_values():

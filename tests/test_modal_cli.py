@@ -27,9 +27,14 @@ import maglevsim as ms
 from maglevsim.cli import cli
 from maglevsim.config import case_from_dict, case_to_toml, load_case
 from maglevsim.errors import ParameterError
-from maglevsim.modal_data import load_modal_data, modal_guideway, write_modal_csv
+from maglevsim.model.modal_data import (
+    ModalGuideway,
+    load_modal_data,
+    modal_guideway,
+    write_modal_csv,
+)
+from maglevsim.model.viaduct import SpeedProfile
 from maglevsim.passage_config import load_passage
-from maglevsim.viaduct import SpeedProfile
 
 CASE = ms.presets.cai_chen(n_modes=6, corrected=True)
 GW = CASE.guideway
@@ -422,7 +427,7 @@ def test_study_resolves_modal_data_from_the_study_and_case_files(tmp_path, monke
     monkeypatch.chdir(tmp_path.parent)  # neither file's directory
     for f in (inline, by_path):
         pts = cases(load_study(f))
-        assert all(isinstance(p[0].guideway, ms.modal_data.ModalGuideway) for p in pts)
+        assert all(isinstance(p[0].guideway, ModalGuideway) for p in pts)
         assert pts[0][0].guideway.source.endswith("modes.csv")
 
 

@@ -1,4 +1,4 @@
-"""User-supplied modal data as a guideway type (``maglevsim.modal_data``).
+"""User-supplied modal data as a guideway type (``maglevsim.model.modal_data``).
 
 Reference: the built-in simply supported span (exact sine modes, ``guideway.py``). Its modes
 sampled at n_x points and given back as user data must reproduce its runs, with an error that
@@ -20,7 +20,7 @@ import pytest
 
 import maglevsim as ms
 from maglevsim.errors import ParameterError
-from maglevsim.modal_data import load_modal_data, modal_guideway
+from maglevsim.model.modal_data import load_modal_data, modal_guideway
 
 CASE = ms.presets.cai_chen(n_modes=6, corrected=True)
 GW = CASE.guideway

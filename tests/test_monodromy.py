@@ -95,7 +95,7 @@ def test_ems_uncoupled_multipliers_are_the_linear_eigenvalues_over_one_unit():
 
     from maglevsim.ems import EmsSuspension, control
     from maglevsim.ems import linear as L
-    from maglevsim.ems.presets import ems_preset
+    from maglevsim.model.ems_presets import ems_preset
 
     p = ems_preset("ems-two-point", n_modes=3)
     ctrl = replace(p.controller, kd=30.0)
@@ -116,7 +116,7 @@ def test_ems_runaway_unit_is_unstable():
     from dataclasses import replace
 
     from maglevsim.ems import EmsSuspension, control
-    from maglevsim.ems.presets import ems_preset
+    from maglevsim.model.ems_presets import ems_preset
 
     p = ems_preset("ems-two-point", n_modes=3)
     case = replace(p.case(), ems=EmsSuspension(p.magnet, replace(p.controller, kp=2e4)))
@@ -134,8 +134,8 @@ def test_ems_spectral_radius_matches_the_decay_of_a_transit(kd, speed):
     from dataclasses import replace
 
     from maglevsim.ems import EmsSuspension, control
-    from maglevsim.ems.presets import ems_preset
     from maglevsim.ems.run import transit
+    from maglevsim.model.ems_presets import ems_preset
 
     p = ems_preset("ems-two-point", n_modes=3)
     case = replace(p.case(), ems=EmsSuspension(p.magnet, replace(p.controller, kd=kd)))

@@ -1,7 +1,7 @@
 """The table of parameters drives both validation layers; errors know where they came from.
 
 * every field of Vehicle, Guideway and SolverSettings has exactly one entry in
-  :mod:`maglevsim.params`, and the case-file models are generated from the same entries;
+  :mod:`maglevsim.model.params`, and the case-file models are generated from the same entries;
 * for every entry, a value that is not allowed gives the same message through the Python API
   and through a case file (there with the dotted path in front);
 * :class:`ParameterError` keeps the library's parameter name and the case file while it is
@@ -19,10 +19,11 @@ import pytest
 from click.testing import CliRunner
 
 import maglevsim as ms
-from maglevsim import config, params
+from maglevsim import config
 from maglevsim.cli import cli
 from maglevsim.config import case_from_dict, load_case
 from maglevsim.errors import MISSING, ParameterError
+from maglevsim.model import params
 
 CLASSES = {"vehicle": ms.Vehicle, "guideway": ms.Guideway, "solver": ms.SolverSettings}
 MODELS = {"vehicle": config.VehicleTable, "guideway": config.GuidewayTable,

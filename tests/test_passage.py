@@ -12,9 +12,9 @@ import pytest
 
 import maglevsim as ms
 from maglevsim.errors import ParameterError
-from maglevsim.guideway import Guideway
+from maglevsim.model.guideway import Guideway
+from maglevsim.model.viaduct import SpeedProfile, Viaduct
 from maglevsim.passage import simulate_passage
-from maglevsim.viaduct import SpeedProfile, Viaduct
 
 
 def _with_solver(case, **kw):

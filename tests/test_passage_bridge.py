@@ -23,13 +23,13 @@ import numpy as np
 import pytest
 
 import maglevsim as ms
-from maglevsim import vehicles
 from maglevsim.bridge import beam
 from maglevsim.bridge.history import modal_history
 from maglevsim.bridge.quantities import static_envelope
 from maglevsim.errors import BudgetExceeded, ParameterError
-from maglevsim.guideway import Guideway
-from maglevsim.viaduct import SpeedProfile, Viaduct
+from maglevsim.model import vehicles
+from maglevsim.model.guideway import Guideway
+from maglevsim.model.viaduct import SpeedProfile, Viaduct
 
 HERE = Path(__file__).resolve().parent
 

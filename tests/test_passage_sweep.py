@@ -20,9 +20,9 @@ from maglevsim import study
 from maglevsim.cli import cli
 from maglevsim.config import case_from_dict
 from maglevsim.errors import BudgetExceeded, ParameterError
+from maglevsim.model.viaduct import Viaduct
 from maglevsim.passage import simulate_passage
 from maglevsim.passage_config import passage_from_dict
-from maglevsim.viaduct import Viaduct
 
 CASE = """preset = "cai-chen"
 

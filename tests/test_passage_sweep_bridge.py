@@ -19,9 +19,9 @@ import maglevsim as ms
 from maglevsim import passage_sweep as psw
 from maglevsim.bridge import passage_quantities
 from maglevsim.cli import cli
+from maglevsim.model.viaduct import Viaduct
 from maglevsim.passage import simulate_passage
 from maglevsim.passage_sweep_bridge import BridgeMetrics, bridge_attrs, bridge_metrics
-from maglevsim.viaduct import Viaduct
 
 SPEEDS = [40.0, 70.0]
 CHECKS = ["en1990-a2-deck-acceleration", "maglev-deflection"]

@@ -6,9 +6,9 @@ import pytest
 from click.testing import CliRunner
 
 import maglevsim as ms
-from maglevsim import plausibility
 from maglevsim.cli import cli
-from maglevsim.plausibility import GRAVITY, PlausibilityWarning
+from maglevsim.model import plausibility
+from maglevsim.model.plausibility import GRAVITY, PlausibilityWarning
 
 
 def test_printed_table1_sags_51_m():

@@ -217,7 +217,7 @@ def test_paper_sweeps_are_the_shipped_study_files(reading):
     """``reproduce`` runs Figs. 3 and 5 from ``data/studies/fig3.toml`` / ``fig5.toml`` (what
     ``maglevsim study`` runs): their grids, with the preset, the reading and the modes set,
     are the cases the figures were built from before (the preset functions')."""
-    from maglevsim import presets
+    from maglevsim.model import presets
     from maglevsim.reproduce import paper_sweeps
 
     fig3 = paper_sweeps("fig3", "cai-chen-corrected", reading, {"speed_ratio": (0.1, 0.5)},

@@ -19,7 +19,7 @@ import pytest
 
 import maglevsim as ms
 from maglevsim.errors import ParameterError
-from maglevsim.irregularity import Irregularity, rng_of, sample_seeds
+from maglevsim.model.irregularity import Irregularity, rng_of, sample_seeds
 from maglevsim.rough import simulate_rough
 
 
@@ -66,7 +66,7 @@ def test_harmonic_on_rigid_guideway_is_the_frequency_response(wavelength):
     n_per = int(round(1.0 / (f * (t[1] - t[0]))))
     t = t[: (t.size // n_per) * n_per]  # whole periods
     H = closed_form(case.vehicle, f, v)
-    from maglevsim.roughness.frequency import carbody_response
+    from maglevsim.runs.frequency import carbody_response
 
     H_lib = carbody_response(case.vehicle, [f], v)[:, 0]
     np.testing.assert_allclose(H_lib, H, rtol=1e-12)  # two implementations of Eq. F.1
@@ -216,8 +216,8 @@ def test_random_profile_on_rigid_guideway_follows_the_frequency_path():
     # (= 4 sigma of the rms). Observed (seeds 4, 5): within 6.5 % per band, 0.3 % rms.
     from scipy import signal
 
-    from maglevsim.roughness import get_spectrum
-    from maglevsim.roughness.frequency import carbody_acceleration_psd
+    from maglevsim.model.roughness import get_spectrum
+    from maglevsim.runs.frequency import carbody_acceleration_psd
 
     v, band = 50.0, (1.25, 100.0)
     case = small_case(spectrum="fra-4", band=band, rigid_guideway=True, length=51000.0,

@@ -9,7 +9,7 @@ import pytest
 
 import maglevsim as ms
 from maglevsim.errors import ParameterError
-from maglevsim.irregularity import Irregularity
+from maglevsim.model.irregularity import Irregularity
 from maglevsim.rough import STATISTICS, simulate_rough
 
 BASE = {"preset": "cai-chen", "preset_options": {"n_cars": 2, "n_magnets": 4},
@@ -113,7 +113,7 @@ def test_psd_file_bad_values_name_the_file_key(tmp_path):
 def test_psd_table_file_runs(tmp_path):
     # a PSD table of the FRA-4 formula itself: the same run as the named spectrum to the
     # log-log interpolation between 400 points (relative 1e-3 on the rms)
-    from maglevsim.roughness import get_spectrum
+    from maglevsim.model.roughness import get_spectrum
 
     w = np.geomspace(0.02, 10.0, 400)
     p = tmp_path / "fra4.csv"

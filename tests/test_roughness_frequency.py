@@ -16,8 +16,8 @@ from scipy.integrate import solve_ivp
 
 import maglevsim as ms
 from maglevsim.errors import ParameterError
-from maglevsim.roughness import default_band, get_spectrum
-from maglevsim.roughness.frequency import (
+from maglevsim.model.roughness import default_band, get_spectrum
+from maglevsim.runs.frequency import (
     carbody_acceleration_psd,
     carbody_response,
     carbody_rms,

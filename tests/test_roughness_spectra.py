@@ -1,4 +1,4 @@
-"""Irregularity spectra and seeded profiles (maglevsim.roughness).
+"""Irregularity spectra and seeded profiles (maglevsim.model.roughness).
 
 References: hand calculations from the published constants, closed-form integrals of the
 spectra, discrete Parseval on one FFT period, a direct cosine sum, Welch estimates with a
@@ -18,7 +18,7 @@ from scipy import signal
 
 import maglevsim as ms
 from maglevsim.errors import ParameterError
-from maglevsim.roughness import (
+from maglevsim.model.roughness import (
     Profile,
     Spectrum,
     default_band,
@@ -28,7 +28,7 @@ from maglevsim.roughness import (
     load_profile,
     table_spectrum,
 )
-from maglevsim.roughness.spectra import load_table
+from maglevsim.model.roughness.spectra import load_table
 
 TWO_PI = 2 * math.pi
 
@@ -202,7 +202,7 @@ def test_fft_equals_the_direct_cosine_sum_and_its_derivative():
     # The profile is Eq. P.1 evaluated by irfft; here the same sum is written out term by term
     # at 40 points (amplitudes from the band integrals, phases from the same normal pairs).
     # Agreement to 1e-9 of the rms (rounding over ~400 terms).
-    from maglevsim.roughness.profile import _line_powers
+    from maglevsim.model.roughness.profile import _line_powers
 
     s = get_spectrum("german-low")
     dx, band = 0.2, (2.0, 50.0)
@@ -250,7 +250,7 @@ def test_seedsequence_spawning_is_reproducible():
 
 _CHILD = """
 import hashlib, numpy as np
-from maglevsim.roughness import generate_profile, get_spectrum
+from maglevsim.model.roughness import generate_profile, get_spectrum
 p = generate_profile(get_spectrum("fra-4"), 3000.0, band=(1.25, 200.0), dx=0.05, rng=99)
 print(hashlib.sha256(p.r.tobytes() + p.slope.tobytes()).hexdigest())
 """
@@ -332,8 +332,8 @@ def test_psd_refuses_negative_wavenumbers_and_is_never_nan():
 
 
 def test_import_stays_light():
-    # maglevsim.roughness uses numpy only: no scipy, no numba at import
-    code = ("import sys, maglevsim.roughness, maglevsim.roughness.frequency; "
+    # maglevsim.model.roughness uses numpy only: no scipy, no numba at import
+    code = ("import sys, maglevsim.model.roughness, maglevsim.runs.frequency; "
             "print(any(m.split('.')[0] in ('scipy', 'numba') for m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
@@ -345,7 +345,7 @@ def test_spectra_file_is_package_data():
     import tomllib
     from pathlib import Path
 
-    from maglevsim.roughness.spectra import SPECTRA_FILE
+    from maglevsim.model.roughness.spectra import SPECTRA_FILE
 
     root = Path(__file__).resolve().parents[1]
     patterns = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"][
@@ -363,7 +363,7 @@ def test_profile_as_kernel_input_and_metadata():
 
     p = generate_profile(get_spectrum("fra-4"), 500.0, band=(1.25, 100.0), dx=0.05, rng=3,
                          x0=-40.0)
-    gi, ref = p.as_input(), profile_input(p.x, p.r)
+    gi, ref = profile_input(p.x, p.r, slope=p.slope), profile_input(p.x, p.r)
     assert gi.kind == INPUT_PROFILE == ref.kind
     assert gi.x0 == ref.x0 == -40.0 and gi.dx == ref.dx
     assert np.array_equal(gi.r, ref.r) and np.array_equal(gi.dr, p.slope)

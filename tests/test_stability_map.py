@@ -77,7 +77,7 @@ def test_ems_gain_x_speed_study_is_the_monodromy_of_each_point(tmp_path):
 
     from maglevsim.cli import cli
     from maglevsim.ems import EmsSuspension, control
-    from maglevsim.ems.presets import ems_preset
+    from maglevsim.model.ems_presets import ems_preset
     from maglevsim.solver.monodromy import monodromy
 
     case_file = (Path(__file__).resolve().parents[1] / "src" / "maglevsim" / "data" / "cases"

@@ -24,7 +24,8 @@ import numpy as np
 import pytest
 
 import maglevsim as ms
-from maglevsim.guideway import Guideway
+from maglevsim.model.guideway import Guideway
+from maglevsim.model.viaduct import SpeedProfile, Viaduct
 from maglevsim.passage import simulate_passage
 from maglevsim.solver import System, advance_chunk, choose_step, get_scheme, slots_needed
 from maglevsim.solver.model import (
@@ -34,7 +35,6 @@ from maglevsim.solver.model import (
     no_extensions,
     profile_input,
 )
-from maglevsim.viaduct import SpeedProfile, Viaduct
 
 _spec = importlib.util.spec_from_file_location(
     "golden_cases", Path(__file__).parent / "golden" / "cases.py")

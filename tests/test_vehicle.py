@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import maglevsim as ms
-from maglevsim.vehicle import GRAVITY
+from maglevsim.model.vehicle import GRAVITY
 
 
 @pytest.mark.parametrize("n_cars,n_magnets,pitch", [(1, 1, False), (2, 8, False), (3, 4, False),

@@ -1,4 +1,4 @@
-"""The vehicle library (``maglevsim.vehicles``), each preset against an independent reference.
+"""The vehicle library (``maglevsim.model.vehicles``), each preset against an independent reference.
 
 References and tolerances:
 
@@ -30,11 +30,11 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import maglevsim as ms
-from maglevsim import vehicles
 from maglevsim.errors import ParameterError
-from maglevsim.guideway import Guideway
+from maglevsim.model import vehicles
+from maglevsim.model.guideway import Guideway
+from maglevsim.model.vehicle import GRAVITY
 from maglevsim.solver import System, advance_chunk, slots_needed
-from maglevsim.vehicle import GRAVITY
 
 GW = Guideway(span_length=25.0, bending_stiffness=7.16e9, mass_per_length=1820.0, n_modes=10,
               damping_ratio=0.03)  # Cai & Chen Table 1 guideway
@@ -143,7 +143,7 @@ def test_moving_forces_train_is_the_superposition_of_single_forces():
 
 def _quarter_car_rhs(veh, gw, v):
     """The quarter car on the modal beam, written here from the equations of
-    ``maglevsim.vehicles`` (not from the library's matrices): state
+    ``maglevsim.model.vehicles`` (not from the library's matrices): state
     [y_s, y_u, y_s', y_u', q_1..q_n, q_1'..q_n'], the unsprung mass at x = v t."""
     ms_, mu = veh.car_body_mass, veh.magnet_mass
     ks, cs = veh.secondary_stiffness, veh.secondary_damping

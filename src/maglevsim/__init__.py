@@ -17,29 +17,34 @@ import sys
 import types
 from typing import TYPE_CHECKING, Any
 
-__version__ = "0.1.0"
+from . import _compat
+from ._version import __version__
 
-#: public name -> the submodule that defines it (the name itself for a submodule)
+#: public name -> the module that defines it (None: the name is the module itself)
 _NAMES = {
-    "presets": None,
-    "Case": "case", "SolverSettings": "case",
-    "MaglevsimError": "errors", "ParameterError": "errors", "SimulationDiverged": "errors",
-    "Guideway": "guideway",
-    "Result": "results", "SolverInfo": "results",
-    "simulate": "simulate",
-    "SweepResult": "sweep", "sweep": "sweep",
-    "Vehicle": "vehicle",
-    "simulate_passage": "passage", "Viaduct": "viaduct", "SpeedProfile": "viaduct",
+    "presets": ("model.presets", None),
+    "Case": ("model.case", "Case"), "SolverSettings": ("model.case", "SolverSettings"),
+    "MaglevsimError": ("errors", "MaglevsimError"), "ParameterError": ("errors", "ParameterError"),
+    "SimulationDiverged": ("errors", "SimulationDiverged"),
+    "Guideway": ("model.guideway", "Guideway"),
+    "Result": ("results", "Result"), "SolverInfo": ("results", "SolverInfo"),
+    "simulate": ("simulate", "simulate"),
+    "SweepResult": ("sweep", "SweepResult"), "sweep": ("sweep", "sweep"),
+    "Vehicle": ("model.vehicle", "Vehicle"),
+    "simulate_passage": ("passage", "simulate_passage"),
+    "Viaduct": ("model.viaduct", "Viaduct"), "SpeedProfile": ("model.viaduct", "SpeedProfile"),
 }
 
 #: submodules that are attributes too (``ms.solver``, ``ms.io``, ...): imported on first use
 _SUBMODULES = frozenset({
-    "budget", "case", "cli", "comfort", "config", "errors", "files", "guideway", "io", "params",
-    "plotting", "presets", "report", "reproduce", "results", "schema", "solver", "vehicle",
-    "passage", "viaduct", "bridge", "vehicles", "contact", "modal_data"})
+    "budget", "cli", "comfort", "config", "errors", "files", "io", "model",
+    "plotting", "report", "reproduce", "results", "schema", "solver", "runs",
+    "passage", "bridge", "contact"})
 
 #: names that are both a function and a submodule: the attribute is always the function
 _SHADOWED = frozenset({"simulate", "sweep"})
+
+_compat.install()
 
 __all__ = ["presets", "Case", "SolverSettings", "Guideway", "Vehicle", "Result", "SolverInfo",
            "simulate", "sweep", "SweepResult",
@@ -47,27 +52,26 @@ __all__ = ["presets", "Case", "SolverSettings", "Guideway", "Vehicle", "Result",
            "simulate_passage", "Viaduct", "SpeedProfile"]
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
-    from . import presets
-    from .case import Case, SolverSettings
     from .errors import MaglevsimError, ParameterError, SimulationDiverged
-    from .guideway import Guideway
+    from .model import presets
+    from .model.case import Case, SolverSettings
+    from .model.guideway import Guideway
+    from .model.vehicle import Vehicle
+    from .model.viaduct import SpeedProfile, Viaduct
     from .passage import simulate_passage
     from .results import Result, SolverInfo
     from .simulate import simulate
     from .sweep import SweepResult, sweep
-    from .vehicle import Vehicle
-    from .viaduct import SpeedProfile, Viaduct
 
 
 def __getattr__(name: str) -> Any:
     """Import a public name (or a submodule) on first use and keep it."""
     if name in _NAMES:
-        module_name = _NAMES[name]
-        if module_name is None:
-            value: Any = importlib.import_module(f"{__name__}.{name}")
-        else:
-            value = getattr(importlib.import_module(f"{__name__}.{module_name}"), name)
-    elif name in _SUBMODULES:
+        module_name, attr = _NAMES[name]
+        value: Any = importlib.import_module(f"{__name__}.{module_name}")
+        if attr is not None:
+            value = getattr(value, attr)
+    elif name in _SUBMODULES or f"{__name__}.{name}" in _compat.MOVED:  # (an old path warns)
         value = importlib.import_module(f"{__name__}.{name}")
     else:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

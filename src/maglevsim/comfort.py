@@ -33,7 +33,7 @@ import numpy as np
 from scipy import signal as _sig
 
 from .errors import ParameterError, check_choice, check_int, check_positive
-from .vehicle import GRAVITY
+from .model.vehicle import GRAVITY
 
 __all__ = ["Spectrum", "psd", "Bands", "third_octave_bands", "band_mean_squares", "WK_PARAMETERS",
            "wk_response", "wk_magnitude", "wk_filter", "weighted_rms", "iso_comfort_band",

@@ -25,7 +25,7 @@ instead of the ``[preset_options]`` entries (the preset is then built with them)
 with different values is an error. Without a preset, the fields that have no default in the
 model classes (the masses, the suspension constants, the span, EI and m) are required.
 
-Validation is generated from one table, :mod:`maglevsim.params`: the pydantic models of the
+Validation is generated from one table, :mod:`maglevsim.model.params`: the pydantic models of the
 tables below (:class:`VehicleTable`, ...) are built from it and check keys (an unknown key is an
 error with a suggestion) and types (strict: ``1.5`` is not a count, ``"45700"`` not a number);
 the values then go to the same constructors as in the Python API, which check the ranges
@@ -64,15 +64,15 @@ from typing import TYPE_CHECKING, Any, Literal, get_args, get_origin
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, field_validator
 
-from . import params, presets
-from .case import Case, SolverSettings
 from .config_irregularity import IrregularityTable
 from .config_modal import has_modal_keys, modal_from_values, modal_lines, with_modal_keys
 from .errors import MISSING, ParameterError, Shown, choice_words
-from .guideway import KIND_TABLE, Guideway
+from .model import params, presets
+from .model.case import Case, SolverSettings
+from .model.guideway import KIND_TABLE, Guideway
+from .model.params import PER_MAGNET_FIELDS, Param
+from .model.vehicle import Vehicle
 from .overrides import apply_overrides, default_case_path  # noqa: F401  (re-exported)
-from .params import PER_MAGNET_FIELDS, Param
-from .vehicle import Vehicle
 
 __all__ = [
     "CaseFile",
@@ -118,10 +118,10 @@ def _tuple_to_list(value: Any) -> Any:
 
 
 def _table_model(name: str, table: dict[str, Param], doc: str) -> type[_Table]:
-    """The pydantic model of a case-file table, generated from its :mod:`~maglevsim.params`.
+    """The pydantic model of a case-file table, generated from its :mod:`~maglevsim.model.params`.
 
     The model checks keys and types only; the values' ranges are checked by the constructors
-    (:func:`maglevsim.params.check_fields`), with the same words (``Field.description``).
+    (:func:`maglevsim.model.params.check_fields`), with the same words (``Field.description``).
     """
     fields: dict[str, Any] = {p.name: (_annotation(p), Field(None, title=p.doc,
                                                              description=p.allowed))
@@ -161,8 +161,8 @@ _TABLES = {"vehicle": (VehicleTable, params.VEHICLE), "guideway": (GuidewayTable
 
 # ------------------------------------------------------- the [passage] table (issue 11)
 # a viaduct as built and a speed profile: keys and types here, values by the constructors of
-# maglevsim.viaduct (built by maglevsim.passage_config, not part of the Case)
-from .viaduct import PROFILE, UNIT_ENTRY, VIADUCT  # noqa: E402
+# maglevsim.model.viaduct (built by maglevsim.passage_config, not part of the Case)
+from .model.viaduct import PROFILE, UNIT_ENTRY, VIADUCT  # noqa: E402
 
 if TYPE_CHECKING:
     PassageUnitTable = _Table
@@ -174,7 +174,8 @@ else:
     PassageUnitTable = with_modal_keys(PassageUnitTable, "PassageUnitTable")  # modal data
     PassageSpeedTable = _table_model(
         "PassageSpeedTable", PROFILE,
-        "The ``[passage.speed]`` table: the fields of :class:`maglevsim.viaduct.SpeedProfile`.")
+        "The ``[passage.speed]`` table: the fields of "
+        ":class:`maglevsim.model.viaduct.SpeedProfile`.")
 
 
 class PassageTable(_Table):
@@ -204,7 +205,7 @@ class CaseFile(_Table):
     # a single passage (maglevsim.passage; read by passage_config.load_passage, not the Case)
     passage: PassageTable | None = Field(None, description="a table")
     ems: EmsTable | None = Field(None, description="a table")  # EMS magnets: config_ems.py
-    # a rough guideway (maglevsim.irregularity; the table's model: config_irregularity)
+    # a rough guideway (maglevsim.model.irregularity; the table's model: config_irregularity)
     irregularity: IrregularityTable | None = Field(None, description="a table")
 
 
@@ -470,7 +471,7 @@ def load_case(path: str | os.PathLike) -> Case:
     except ParameterError as exc:
         raise exc.in_file(p) from None
     if case.irregularity is not None:  # its files relative to the case file
-        from .irregularity import resolve_paths
+        from .model.irregularity import resolve_paths
 
         case = dataclasses.replace(case, irregularity=resolve_paths(case.irregularity,
                                                                     p.parent))
@@ -480,7 +481,7 @@ def load_case(path: str | os.PathLike) -> Case:
 def load_default_case() -> Case:
     """The shipped default case: preset ``cai-chen-corrected``, 2 cars x 8 magnets, single span.
 
-    Table 1 corrected (as printed it is no vehicle: ``maglevsim.plausibility``), read per car.
+    Table 1 corrected (as printed it is no vehicle: ``maglevsim.model.plausibility``), read per car.
 
     >>> load_default_case() == presets.cai_chen_corrected(n_cars=2, n_magnets=8)
     True

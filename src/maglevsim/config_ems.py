@@ -19,9 +19,9 @@
     kp = 5500.0
     ...
 
-The models are generated from the tables of :mod:`maglevsim.ems.magnet` (``MAGNET``,
+The models are generated from the tables of :mod:`maglevsim.model.ems` (``MAGNET``,
 ``CONTROLLER``) and :mod:`maglevsim.ems.run` (``RUN``) as the other tables are from
-:mod:`maglevsim.params`: keys and strict types here, ranges in the constructors, errors named
+:mod:`maglevsim.model.params`: keys and strict types here, ranges in the constructors, errors named
 ``ems.magnet.turns``. ``Case.ems`` gets the magnet and the controller; the run keys are read by
 :func:`run_options`.
 """
@@ -33,9 +33,9 @@ from typing import TYPE_CHECKING, Any
 from pydantic import Field
 
 from .config import _Table, _table_model  # config imports this module after defining them
-from .ems.magnet import CONTROLLER, MAGNET, EmsMagnet, EmsSuspension, GapController
 from .ems.run import RUN, EmsRun
 from .errors import MISSING, ParameterError
+from .model.ems import CONTROLLER, MAGNET, EmsMagnet, EmsSuspension, GapController
 
 __all__ = ["EmsTable", "EmsMagnetTable", "GapControllerTable", "ems_from_table",
            "run_options", "ems_lines"]

@@ -2,7 +2,7 @@
 
 Keys and types are checked here (strict, unknown key: error with a did-you-mean, through
 :mod:`maglevsim.config`'s error path); the values then go to
-:class:`maglevsim.irregularity.Irregularity`, whose error is moved under the table
+:class:`maglevsim.model.irregularity.Irregularity`, whose error is moved under the table
 (``irregularity.band=...``). Relative ``psd_file`` / ``profile_file`` paths are taken relative
 to the case file (:func:`maglevsim.config.load_case`).
 
@@ -21,7 +21,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, create_model, field_validator
 
 from .errors import ParameterError
-from .irregularity import IRREGULARITY, SOURCES, Irregularity
+from .model.irregularity import IRREGULARITY, SOURCES, Irregularity
 
 __all__ = ["IrregularityTable", "irregularity_from_table", "irregularity_lines"]
 
@@ -54,7 +54,7 @@ def _model() -> Any:
     return create_model(
         "IrregularityTable", __base__=_Base, __module__=__name__,
         __doc__="The ``[irregularity]`` table: fields of "
-                ":class:`maglevsim.irregularity.Irregularity`.",
+                ":class:`maglevsim.model.irregularity.Irregularity`.",
         __validators__={"_tuple_to_list": field_validator(*lists, mode="before")(
             _tuple_to_list)}, **fields)
 

@@ -1,8 +1,8 @@
 """User modal data in case files: the ``modal_data`` keys of ``[guideway]`` and
-``[[passage.units]]`` (pydantic keys and types here, values by :mod:`maglevsim.modal_data`).
+``[[passage.units]]`` (pydantic keys and types here, values by :mod:`maglevsim.model.modal_data`).
 
 A unit whose modes come from a finite-element model (its frequencies and mode shapes sampled
-along the unit, :func:`maglevsim.modal_data.load_modal_data`)::
+along the unit, :func:`maglevsim.model.modal_data.load_modal_data`)::
 
     [guideway]
     modal_data = "deck_modes.csv"   # .csv or .npz, relative to the case file
@@ -14,7 +14,7 @@ along the unit, :func:`maglevsim.modal_data.load_modal_data`)::
 
 The other keys of ``[guideway]`` (``span_length``, ``mass_per_length``, ``bending_stiffness``,
 ``span_type``, ``damping_ratio``) come from the preset when the file names one and are the
-arguments of :func:`~maglevsim.modal_data.load_modal_data`. The damping is, in this order:
+arguments of :func:`~maglevsim.model.modal_data.load_modal_data`. The damping is, in this order:
 ``damping_table`` (one ratio per mode) or ``damping_ratio`` given in the table, the file's
 ``damping_ratio`` row (CSV) or ``damping`` array (NPZ), the preset's ``damping_ratio``, 0.03.
 ``n_modes``, ``damping_model`` and the Rayleigh keys do not apply (the file gives the modes:
@@ -40,7 +40,7 @@ import numpy as np
 from pydantic import Field, create_model
 
 from .errors import ParameterError, Shown, choice_words
-from .modal_data import NORMALISATIONS, ModalGuideway, load_modal_data, rebuild_modal_guideway
+from .model.modal_data import NORMALISATIONS, ModalGuideway, load_modal_data, rebuild_modal_guideway
 
 __all__ = ["MODAL_KEYS", "with_modal_keys", "has_modal_keys", "modal_from_values",
            "modal_lines", "NOT_WITH_MODAL_DATA"]
@@ -133,7 +133,7 @@ def _data_error(exc: ParameterError, where: str, path: Path) -> ParameterError:
 def modal_from_values(values: dict[str, Any], base: Any, *, where: str = "guideway",
                       base_dir: str | os.PathLike | None = None, written: Any = None,
                       arrays: dict[str, np.ndarray] | None = None) -> ModalGuideway:
-    """The :class:`~maglevsim.modal_data.ModalGuideway` of a table's entries (keys and types
+    """The :class:`~maglevsim.model.modal_data.ModalGuideway` of a table's entries (keys and types
     checked), starting from ``base`` (a preset's guideway, the case's, or None).
 
     Parameters
@@ -203,7 +203,7 @@ def modal_lines(gw: ModalGuideway, toml_value) -> list[str]:
         raise ParameterError("guideway", Shown("<ModalGuideway>"), "user modal data read from "
                              "a file (load_modal_data or a case file's modal_data) to write "
                              "them to a case file: this one was built from arrays (write them "
-                             "with maglevsim.modal_data.write_modal_csv and load that file)")
+                             "with maglevsim.model.modal_data.write_modal_csv and load that file)")
     src = str(Path(gw.source).resolve())
     return [
         "[guideway]",

@@ -34,9 +34,10 @@ Two ways to run them: :func:`passage`, one passage over one simply supported uni
 (sine modes, whose curvature ``-(lam/L)^2 phi`` the constraint needs; the rear contact's exit
 instant recorded on the span it leaves); and :func:`simulate_passage`
 (:mod:`maglevsim.contact_passage`), a single passage over a
-:class:`~maglevsim.viaduct.Viaduct` as built -- single and two-span units, each its own span,
+:class:`~maglevsim.model.viaduct.Viaduct` as built -- single and two-span units, each its own span,
 EI, m and damping, rigid approach and exit, constant speed or a
-:class:`~maglevsim.viaduct.SpeedProfile` -- returning a :class:`maglevsim.passage.PassageResult`
+:class:`~maglevsim.model.viaduct.SpeedProfile` -- returning a
+:class:`maglevsim.passage.PassageResult`
 (``maglevsim run CASE.toml --vehicle NAME --passage`` on the command line). The curvature
 under each contact is then that of its unit's modes at its position (the two-span unit's
 symmetric modes included), read per slot by the kernel.
@@ -53,9 +54,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ParameterError, check_choice, check_positive
-from .guideway import Guideway
-from .presets import CORRECTIONS, TABLE1
-from .vehicle import GRAVITY
+from .model.guideway import Guideway
+from .model.presets import CORRECTIONS, TABLE1
+from .model.vehicle import GRAVITY
 
 __all__ = ["RigidContactVehicle", "Passage", "passage", "RIGID_LIBRARY", "RIGID_MODELS",
            "rigid_vehicle", "moving_force_step", "simulate_passage"]
@@ -244,7 +245,7 @@ def _vehicle_arrays(veh: RigidContactVehicle):
 def moving_force_step(guideway: Guideway, speed: float) -> tuple[float, int]:
     """The step (s) and steps per unit that :func:`maglevsim.simulate` chooses for the
     library's moving force on ``guideway`` at ``speed``: the rigid contact runs with it."""
-    from . import vehicles
+    from .model import vehicles
     from .solver import System, choose_step, slots_needed
 
     veh = vehicles.get("moving-force").vehicle

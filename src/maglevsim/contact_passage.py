@@ -2,7 +2,7 @@
 
 :func:`simulate_passage` runs a :class:`~maglevsim.contact.RigidContactVehicle` (the library's
 ``moving-mass``, ``sprung-mass``, ``biggs`` or any other) once over a
-:class:`~maglevsim.viaduct.Viaduct`, through the single-passage driver
+:class:`~maglevsim.model.viaduct.Viaduct`, through the single-passage driver
 (:func:`maglevsim.solver.single_pass.run_passage`) and the per-slot scalar core, and returns a
 :class:`~maglevsim.passage.PassageResult` of the same shape as the Cai-Chen vehicle's.
 
@@ -31,7 +31,7 @@ What the result holds (the field meanings of the Cai-Chen passage):
 Not yet: user modal data units (``guideway.KIND_TABLE``: no curvature table; refused naming
 the unit), other coupling schemes than ``coupled`` (a constraint of the coupled equations),
 ``convective = false`` (the constraint's velocity includes ``v w'`` by definition), the steady
-state of :func:`maglevsim.simulate` (refused by :func:`maglevsim.vehicles.get`), and the
+state of :func:`maglevsim.simulate` (refused by :func:`maglevsim.model.vehicles.get`), and the
 left-hand record of a contact exactly on a support (:func:`maglevsim.contact.passage` has it
 for one unit; here the span it enters, unlike the Cai-Chen passage, whose default
 ``support_record = "leaving"`` records the span it leaves: the post-pass of
@@ -46,11 +46,11 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from .case import SolverSettings
 from .contact import RIGID_LIBRARY, RigidContactVehicle, _vehicle_arrays, rigid_vehicle
 from .errors import ParameterError, Shown, check_instance, check_positive
-from .params import check_plausible
-from .viaduct import SpeedProfile, Viaduct
+from .model.case import SolverSettings
+from .model.params import check_plausible
+from .model.viaduct import SpeedProfile, Viaduct
 
 __all__ = ["RigidCase", "simulate_passage", "passage_step"]
 
@@ -112,7 +112,7 @@ def passage_step(vehicle: RigidContactVehicle, viaduct: Viaduct, v_max: float,
     (:func:`_body_rate`; never binding for the library's vehicles). A given ``dt`` is checked
     against RK4's stability limit of the same frozen systems and of that rate.
     """
-    from . import vehicles
+    from .model import vehicles
     from .solver import System, choose_step, slots_needed
     from .solver.timestep import RK4_HALF_DISK_RADIUS, VEHICLE_LAMBDA_DT
 
@@ -133,7 +133,7 @@ def passage_step(vehicle: RigidContactVehicle, viaduct: Viaduct, v_max: float,
 
 
 def _check_units(viaduct: Viaduct) -> None:
-    from .guideway import KIND_TABLE
+    from .model.guideway import KIND_TABLE
 
     for i, g in enumerate(viaduct.units):
         if int(np.max(g.modes.kind)) >= KIND_TABLE:
@@ -203,7 +203,7 @@ def simulate_passage(vehicle: RigidContactVehicle | str, viaduct: Viaduct,
     check_instance("vehicle", vehicle, RigidContactVehicle,
                    "a maglevsim.contact.RigidContactVehicle or one of "
                    + ", ".join(map(repr, RIGID_LIBRARY)))
-    check_instance("viaduct", viaduct, Viaduct, "a maglevsim.viaduct.Viaduct")
+    check_instance("viaduct", viaduct, Viaduct, "a maglevsim.model.viaduct.Viaduct")
     _check_units(viaduct)
     if solver is not None:
         check_instance("solver", solver, SolverSettings, "a maglevsim.SolverSettings")

@@ -6,7 +6,7 @@ exits with code 2. Numerical failure that is not the user's fault in an obvious 
 diverges) raises :class:`SimulationDiverged`.
 
 The ``check_*`` helpers are the checks themselves. The fields of the model classes are checked
-through the table of parameters in :mod:`maglevsim.params`, which calls these helpers with its
+through the table of parameters in :mod:`maglevsim.model.params`, which calls these helpers with its
 own words for ``allowed``; function arguments (a speed, a window length) call them directly.
 """
 

@@ -61,7 +61,8 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from . import __version__, schema
+from . import schema
+from ._version import __version__
 from .config import case_from_dict, case_to_toml
 from .errors import MISSING, ParameterError, Shown
 from .files import atomic_write

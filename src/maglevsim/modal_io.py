@@ -1,7 +1,7 @@
 """User modal data inside result files: a netCDF file of a modal-data case is self-contained.
 
 A :class:`~maglevsim.Result` (or sweep) of a case whose guideway is user modal data
-(:class:`maglevsim.modal_data.ModalGuideway`) carries, besides its ``case_toml`` (which names
+(:class:`maglevsim.model.modal_data.ModalGuideway`) carries, besides its ``case_toml`` (which names
 the data file and its SHA-256, :func:`maglevsim.config.case_to_toml`), the data themselves:
 
 ==========================  ==================================  =====  ========================
@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from .modal_data import ModalGuideway
+from .model.modal_data import ModalGuideway
 
 __all__ = ["modal_variables", "modal_arrays", "VARIABLES"]
 
@@ -58,7 +58,8 @@ def modal_variables(case) -> dict[str, Any]:
 def modal_arrays(ds) -> dict[str, np.ndarray] | None:
     """The arrays of :data:`VARIABLES` in the dataset ``ds`` (keys ``x``, ``shapes``,
     ``frequencies``, ``damping``), or ``None`` when it has none. Their sizes and values are
-    checked when the guideway is rebuilt (:func:`maglevsim.modal_data.rebuild_modal_guideway`)."""
+    checked when the guideway is rebuilt
+    (:func:`maglevsim.model.modal_data.rebuild_modal_guideway`)."""
     if not any(name in ds.variables for name in VARIABLES):
         return None
     from .errors import MISSING, ParameterError

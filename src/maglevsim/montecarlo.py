@@ -1,7 +1,7 @@
 """Monte Carlo over rough-guideway profiles: ``samples`` seeds from one master seed.
 
 Sample ``i`` runs :func:`maglevsim.rough.simulate_rough` with the ``i``-th child of
-``numpy.random.SeedSequence(master_seed).spawn(samples)`` (:func:`maglevsim.irregularity.
+``numpy.random.SeedSequence(master_seed).spawn(samples)`` (:func:`maglevsim.model.irregularity.
 rng_of`); the samples run serially, in a process pool or on Dask through
 :func:`maglevsim.sweep.run_points` (the sweep's machinery: same pool, interrupt handling and
 Dask client), each worker getting plain picklable data and returning the sample's statistics.
@@ -19,9 +19,9 @@ from typing import Any
 
 import numpy as np
 
-from .case import Case
 from .errors import ParameterError, check_choice, check_int
-from .irregularity import Irregularity
+from .model.case import Case
+from .model.irregularity import Irregularity
 from .rough import STATISTICS, simulate_rough
 from .simulate import check_case, resolve_speed
 

@@ -15,12 +15,12 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from . import params, presets
-from .case import Case, SolverSettings
 from .errors import ParameterError
-from .guideway import Guideway
-from .params import PER_MAGNET_FIELDS
-from .vehicle import Vehicle
+from .model import params, presets
+from .model.case import Case, SolverSettings
+from .model.guideway import Guideway
+from .model.params import PER_MAGNET_FIELDS
+from .model.vehicle import Vehicle
 
 __all__ = ["apply_overrides", "default_case", "default_case_path"]
 

@@ -1,8 +1,8 @@
 """A single passage over a viaduct as built, at a constant or varying speed (issue 11).
 
 :func:`simulate_passage` is the front door: the case's vehicle crosses a
-:class:`~maglevsim.viaduct.Viaduct` once, starting in static equilibrium on the rigid approach
-and leaving over the rigid exit, along a :class:`~maglevsim.viaduct.SpeedProfile`. The driver
+:class:`~maglevsim.model.viaduct.Viaduct` once, starting in static equilibrium on the rigid approach
+and leaving over the rigid exit, along a :class:`~maglevsim.model.viaduct.SpeedProfile`. The driver
 is :func:`maglevsim.solver.single_pass.run_passage`; every unit's response includes its exact
 free vibration after the train has left it (:mod:`maglevsim.solver.decay`).
 
@@ -22,11 +22,11 @@ from typing import Any
 
 import numpy as np
 
-from .case import Case
 from .errors import BudgetExceeded, ParameterError, check_instance, check_positive
-from .guideway import Guideway
-from .params import check_plausible
-from .viaduct import SpeedProfile, Viaduct
+from .model.case import Case
+from .model.guideway import Guideway
+from .model.params import check_plausible
+from .model.viaduct import SpeedProfile, Viaduct
 
 __all__ = ["simulate_passage", "PassageResult", "UnitResponse", "passage_end", "passage_plan",
            "passage_budget",
@@ -186,7 +186,7 @@ def _profile(speed, profile) -> SpeedProfile:
                              "SpeedProfile)")
     if profile is None:
         return SpeedProfile.constant(check_plausible("speed", check_positive("speed", speed)))
-    check_instance("profile", profile, SpeedProfile, "a maglevsim.viaduct.SpeedProfile")
+    check_instance("profile", profile, SpeedProfile, "a maglevsim.model.viaduct.SpeedProfile")
     return profile
 
 
@@ -219,7 +219,7 @@ def simulate_passage(case: Case, viaduct: Viaduct, speed: float | None = None, *
     Examples
     --------
     >>> import maglevsim as ms
-    >>> from maglevsim.viaduct import Viaduct
+    >>> from maglevsim.model.viaduct import Viaduct
     >>> case = ms.presets.cai_chen(n_modes=2)
     >>> res = simulate_passage(case, Viaduct.series(case.guideway, 2), speed=50.0)
     >>> [round(r.deflection_ratio[0.5], 2) for r in res.units]
@@ -290,7 +290,7 @@ def passage_plan(case: Case, viaduct: Viaduct, speed: float | None = None, *,
     from .solver import System, choose_step, get_scheme, slots_needed
 
     check_case(case)
-    check_instance("viaduct", viaduct, Viaduct, "a maglevsim.viaduct.Viaduct")
+    check_instance("viaduct", viaduct, Viaduct, "a maglevsim.model.viaduct.Viaduct")
     prof = _profile(speed, profile)
     scheme = get_scheme(coupling)
     settings = case.solver

@@ -19,7 +19,7 @@
 The table's keys and types are checked with the case file
 (:class:`maglevsim.config.PassageTable`, a part of :class:`maglevsim.config.CaseFile`); the
 values by the constructors of :class:`~maglevsim.Guideway`,
-:class:`~maglevsim.viaduct.Viaduct` and :class:`~maglevsim.viaduct.SpeedProfile`, their
+:class:`~maglevsim.model.viaduct.Viaduct` and :class:`~maglevsim.model.viaduct.SpeedProfile`, their
 errors located in the table (``passage.units[1].span_length``, ``passage.speed.v[2]``).
 :func:`passage_from_dict` builds them; the :class:`~maglevsim.Case` itself does not hold
 the passage.
@@ -32,8 +32,8 @@ from typing import Any
 
 from .config_modal import has_modal_keys, modal_from_values
 from .errors import ParameterError
-from .modal_data import ModalGuideway
-from .viaduct import UNIT_ENTRY, SpeedProfile, Viaduct
+from .model.modal_data import ModalGuideway
+from .model.viaduct import UNIT_ENTRY, SpeedProfile, Viaduct
 
 __all__ = ["passage_from_dict", "load_passage"]
 

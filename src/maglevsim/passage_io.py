@@ -26,7 +26,7 @@ def passage_to_xarray(res):
     """The Dataset of a :class:`~maglevsim.passage.PassageResult` (SI units in attributes)."""
     import xarray as xr
 
-    from . import __version__
+    from ._version import __version__
     from .config import case_to_toml
 
     n_obs = max(u.obs_xi.size for u in res.units)
@@ -165,7 +165,7 @@ def passage_bridge_to_xarray(bridge, *, histories: bool = False):
     """
     import xarray as xr
 
-    from . import __version__
+    from ._version import __version__
     from .bridge import HISTORIES
     from .bridge.beam import QUANTITIES
     from .io import FORMAT, _common_attrs

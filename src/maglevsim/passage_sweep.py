@@ -167,9 +167,9 @@ def viaduct_doc(viaduct) -> dict:
 
 
 def viaduct_from_doc(doc: dict):
-    """The :class:`~maglevsim.viaduct.Viaduct` of :func:`viaduct_doc`."""
-    from .guideway import Guideway
-    from .viaduct import Viaduct
+    """The :class:`~maglevsim.model.viaduct.Viaduct` of :func:`viaduct_doc`."""
+    from .model.guideway import Guideway
+    from .model.viaduct import Viaduct
 
     def unit(d: dict) -> Guideway:
         fields: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v
@@ -184,7 +184,7 @@ def viaduct_from_doc(doc: dict):
 def _key(item: tuple, metrics: Callable | None) -> str:
     """Hash naming a passage point's checkpoint: of the whole case, the viaduct, the
     coupling, the speed, the metrics (their layout and any extra function) and the version."""
-    from . import __version__
+    from ._version import __version__
     from .sweep import CHECKPOINT_FORMAT, _callable_name
 
     case, coupling, speed, viaduct = item
@@ -347,7 +347,7 @@ class PassageSweep:
         names in each variable's attributes; the case and viaduct in the attributes)."""
         import xarray as xr
 
-        from . import __version__
+        from ._version import __version__
         from .config import case_to_toml
 
         data = {}
@@ -432,13 +432,14 @@ def sweep_passage(case, viaduct, speed: Sequence[float] | np.ndarray, *,
     Examples
     --------
     >>> import maglevsim as ms
-    >>> from maglevsim.viaduct import Viaduct
+    >>> from maglevsim.model.viaduct import Viaduct
     >>> case = ms.presets.cai_chen(n_modes=2, n_cars=1, n_magnets=2)
     >>> ps = sweep_passage(case, Viaduct.series(case.guideway, 2, approach=5.0), [40.0, 60.0])
     >>> ps.metric("max_deflection_ratio").shape
     (2,)
     """
     from .errors import check_choice, check_instance, check_int, check_path
+    from .model.viaduct import Viaduct
     from .simulate import check_case
     from .solver import get_scheme
     from .sweep import (
@@ -448,10 +449,9 @@ def sweep_passage(case, viaduct, speed: Sequence[float] | np.ndarray, *,
         _checkpoint_dir,
         run_points,
     )
-    from .viaduct import Viaduct
 
     check_case(case)
-    check_instance("viaduct", viaduct, Viaduct, "a maglevsim.viaduct.Viaduct")
+    check_instance("viaduct", viaduct, Viaduct, "a maglevsim.model.viaduct.Viaduct")
     speeds = _speeds(speed)
     get_scheme(coupling)
     scheduler = check_choice("scheduler", scheduler, SCHEDULERS)
@@ -520,7 +520,7 @@ def load(path: str | os.PathLike) -> PassageSweep:
 
 # ---------------------------------------------------------------------------------- studies
 def axis_param(key: str):
-    """The :class:`~maglevsim.params.Param` of a study axis ``passage.<...>``:
+    """The :class:`~maglevsim.model.params.Param` of a study axis ``passage.<...>``:
     ``passage.approach``, ``passage.exit`` or ``passage.units.<i>.<key>`` (``i`` the
     0-based index of a ``[[passage.units]]`` entry, ``key`` ``count``, ``start`` or any
     ``[guideway]`` key).
@@ -530,8 +530,8 @@ def axis_param(key: str):
     ParameterError
         Naming the address and the forms allowed (one line).
     """
-    from . import params
-    from .viaduct import UNIT_ENTRY, VIADUCT
+    from .model import params
+    from .model.viaduct import UNIT_ENTRY, VIADUCT
 
     forms = ("passage.approach, passage.exit or passage.units.<i>.<key> (i: the 0-based "
              "index of a [[passage.units]] entry; key: count, start or a [guideway] key)")

@@ -22,9 +22,11 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__, plausibility, verdicts
+from . import verdicts
+from ._version import __version__
 from .claims import ARGUED, OUTSIDE, STAGGERED_TOL, Claim, check_claims, criterion
 from .files import atomic_write
+from .model import plausibility
 from .reproduce import READING_FIGURES, Study, StudySettings, run_study
 
 __all__ = ["reproduce", "write_report", "draw_figures", "render_html", "PRESET_TITLES",
@@ -280,7 +282,7 @@ def _readings_section(studies: dict[str, Study]) -> list[str]:
                           "car-body static deflection (m)", "plausible vehicle",
                           "car 1 peak to peak by cars (m/s^2)", "car 1 ISO a_w by cars (m/s^2)"),
                          rows))
-    out += ["", "Plausibility: the ranges of `maglevsim.plausibility` (judgements: static "
+    out += ["", "Plausibility: the ranges of `maglevsim.model.plausibility` (judgements: static "
             "deflections up to 2.5 m, car-body heave at least 0.2 Hz, magnet heave at least 1 Hz); "
             "`simulate` warns in one line outside them. Read per car, the corrected preset is "
             "a soft vehicle (0.35 Hz, about 2 m of sag) but inside them; read per magnet it "

@@ -24,9 +24,10 @@ from typing import Any
 
 import numpy as np
 
-from . import comfort, presets, variants
+from . import comfort, variants
 from .claims import Claim, check_claims  # the claims' entry point stays here
 from .errors import check_choice
+from .model import presets
 from .results import Result
 from .simulate import simulate
 from .sweep import SweepResult, sweep
@@ -92,7 +93,7 @@ class Study:
 
     preset: str
     settings: StudySettings
-    #: reading of Table 1 of the figures (:func:`maglevsim.presets.cai_chen`, ``table1``)
+    #: reading of Table 1 of the figures (:func:`maglevsim.model.presets.cai_chen`, ``table1``)
     table1: str = "per-car"
     fig3: dict[tuple[str, str], SweepResult] = field(default_factory=dict)
     fig4: dict[int, Result] = field(default_factory=dict)

@@ -12,9 +12,9 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 
 from . import schema
-from .case import Case
 from .errors import ParameterError, brief, check_choice, check_nonnegative, check_numbers
-from .vehicle import GRAVITY
+from .model.case import Case
+from .model.vehicle import GRAVITY
 
 if TYPE_CHECKING:
     from .steady_stability import PeriodicStability

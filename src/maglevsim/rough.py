@@ -1,6 +1,6 @@
 """Rough-guideway runs: a fixed length of guideway with an irregularity, and its statistics.
 
-:func:`simulate_rough` runs a case whose ``irregularity`` (:class:`~maglevsim.irregularity.
+:func:`simulate_rough` runs a case whose ``irregularity`` (:class:`~maglevsim.model.irregularity.
 Irregularity`) is set: K units of the guideway series from static equilibrium
 (:func:`maglevsim.solver.passage.run_units`, no steady-state stop), the profile seen by each
 magnet at its own position through extension point 3 (:class:`~maglevsim.solver.model.
@@ -29,9 +29,9 @@ from typing import Any
 import numpy as np
 
 from . import budget, comfort
-from .case import Case
 from .errors import BudgetExceeded, ParameterError, check_callable, check_positive
-from .irregularity import Irregularity, _step_of, profile_of, record_every, run_length
+from .model.case import Case
+from .model.irregularity import Irregularity, _step_of, profile_of, record_every, run_length
 from .simulate import LagWarning, check_case, resolve_speed
 
 __all__ = ["RoughResult", "simulate_rough", "ride_statistics", "check_cost", "STATISTICS",
@@ -153,7 +153,7 @@ class RoughResult:
     obs_xi : ndarray, (n_xi,)
     rigid_guideway : bool
     profile_metadata : str
-        JSON of what made the profile (:meth:`maglevsim.roughness.Profile.metadata`: the
+        JSON of what made the profile (:meth:`maglevsim.model.roughness.Profile.metadata`: the
         spectrum's formula, constants, source and how far they were confirmed, the band, seed
         and spawn key, dx, the cosine lines; for a harmonic its amplitude and wavelength).
     statistics : dict
@@ -375,7 +375,7 @@ def simulate_rough(case: Case, speed: float | None = None, *, speed_ratio: float
     irr = case.irregularity
     if not isinstance(irr, Irregularity):
         raise ParameterError("irregularity", None, "an [irregularity] table (a "
-                             "maglevsim.irregularity.Irregularity) for a rough run; "
+                             "maglevsim.model.irregularity.Irregularity) for a rough run; "
                              "maglevsim.simulate runs the smooth guideway")
     v = resolve_speed(case, speed, speed_ratio)
     scheme = get_scheme(coupling)

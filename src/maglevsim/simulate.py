@@ -7,10 +7,11 @@ from collections.abc import Callable
 
 import numpy as np
 
-from . import budget, plausibility
-from .case import Case
+from . import budget
 from .errors import ParameterError, check_callable, check_instance, check_positive
-from .params import PLAUSIBLE, check_plausible
+from .model import plausibility
+from .model.case import Case
+from .model.params import PLAUSIBLE, check_plausible
 from .results import Result, SolverInfo, run_message
 from .solver import System, choose_step, get_scheme, run_steady, slots_needed
 
@@ -24,7 +25,7 @@ class LagWarning(UserWarning):
 
 def check_case(case: object) -> Case:
     """``case`` if it is a :class:`Case`, else a :class:`ParameterError` naming ``case``."""
-    hint = (" (a preset by name: maglevsim.presets.get(" + repr(case) + "))"
+    hint = (" (a preset by name: maglevsim.model.presets.get(" + repr(case) + "))"
             if isinstance(case, str) else "")
     return check_instance("case", case, Case, "a maglevsim.Case" + hint)  # type: ignore
 
@@ -32,10 +33,10 @@ def check_case(case: object) -> Case:
 def resolve_speed(case: Case, speed: float | None, speed_ratio: float | None) -> float:
     """Speed in m/s from exactly one of ``speed`` (m/s) and ``speed_ratio`` (v / v_c).
 
-    ``speed`` may be a :class:`maglevsim.viaduct.SpeedProfile` that does not vary (its
+    ``speed`` may be a :class:`maglevsim.model.viaduct.SpeedProfile` that does not vary (its
     speed); a varying one is refused: the steady state is undefined when the speed varies.
     """
-    from .viaduct import SpeedProfile  # numpy only
+    from .model.viaduct import SpeedProfile  # numpy only
 
     if isinstance(speed, SpeedProfile):
         if speed.varies:

@@ -78,7 +78,7 @@ def gain_speed_map(preset, gain: str, values, speeds, coupling: str = "coupled")
 
     Parameters
     ----------
-    preset : maglevsim.ems.presets.EmsPreset
+    preset : maglevsim.model.ems_presets.EmsPreset
     gain : {"kp", "kd", "current_gain", "ki"}
     values, speeds : sequences of float
         The gain's values and the speeds (m/s).

@@ -35,12 +35,12 @@ A study file (TOML) names a base case and the axes of a grid::
 
 An axis is ``speed``, ``speed_ratio``, ``coupling``, ``vehicle.<field>``,
 ``guideway.<field>``, ``solver.<field>`` (the keys of a case file's tables,
-:data:`maglevsim.params.TABLES`) or ``preset_options.<n_cars|n_magnets|guideway>``. Every
+:data:`maglevsim.model.params.TABLES`) or ``preset_options.<n_cars|n_magnets|guideway>``. Every
 point's case is the base case file with the point's values written into it, built by
 :func:`maglevsim.config.case_from_dict`: a value means exactly what it means in a case file
 (with a preset, ``vehicle.n_magnets`` rebuilds the preset with that many magnets, so the
 per-magnet values scale). Each axis value is checked against the parameter table
-(:meth:`maglevsim.params.Param.check`), so a bad study file gets the one-line
+(:meth:`maglevsim.model.params.Param.check`), so a bad study file gets the one-line
 :class:`~maglevsim.errors.ParameterError` of a bad case file.
 
 :func:`run` runs every point to the steady state with the sweep's runner
@@ -80,9 +80,9 @@ from typing import Any
 
 import numpy as np
 
-from . import params
 from .errors import MISSING, ParameterError, Shown, choice_words
-from .params import Param
+from .model import params
+from .model.params import Param
 
 __all__ = ["Study", "Axis", "parse", "load_study", "run", "save", "load", "feasible",
            "optimum", "checks", "design_dims", "example_text", "axis_names",
@@ -113,12 +113,12 @@ def _coupling_param() -> Param:
 
 
 def axis_names() -> dict[str, Param]:
-    """Every name an axis may have -> its :class:`~maglevsim.params.Param`."""
+    """Every name an axis may have -> its :class:`~maglevsim.model.params.Param`."""
     out = {"speed": _SPEED, "speed_ratio": _RATIO, "coupling": _coupling_param()}
     for table, entries in params.TABLES.items():
         out.update({f"{table}.{k}": p for k, p in entries.items()})
     out.update({f"preset_options.{k}": p for k, p in params.PRESET_OPTIONS.items()})
-    from .ems.magnet import CONTROLLER, MAGNET  # EMS cases ([ems]): stability_map.ems_study
+    from .model.ems import CONTROLLER, MAGNET  # EMS cases ([ems]): stability_map.ems_study
 
     out.update({f"ems.magnet.{k}": p for k, p in MAGNET.items()})
     out.update({f"ems.controller.{k}": p for k, p in CONTROLLER.items()})
@@ -298,7 +298,7 @@ def _axis_param(where: str, key: str, known: dict[str, Param]) -> Param:
 
 
 def axis_param_of(name: str) -> Param:
-    """The :class:`~maglevsim.params.Param` of any axis name (:func:`axis_names`, or a
+    """The :class:`~maglevsim.model.params.Param` of any axis name (:func:`axis_names`, or a
     ``passage.<...>`` address: :func:`maglevsim.passage_sweep.axis_param`)."""
     return _axis_param("axes", name, axis_names())
 

@@ -42,7 +42,7 @@ def axis_coords(study: Study) -> dict[str, Any]:
 def study_attrs(study: Study, title: str, **extra: Any) -> dict[str, Any]:
     """The attributes every study Dataset carries (kind, version, the study file, grid, axes,
     linked, limits, optimum, coupling), ``title`` and ``extra``."""
-    from . import __version__
+    from ._version import __version__
 
     return {"maglevsim_kind": "Study", "maglevsim_version": __version__,
             "study_name": study.name, "study_toml": study.text, "grid": study.grid,

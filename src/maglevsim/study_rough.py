@@ -5,7 +5,7 @@ A study whose base case has an ``[irregularity]`` table (:mod:`maglevsim.study`)
 point as :func:`maglevsim.montecarlo.monte_carlo` would: ``irregularity.samples`` samples from
 its master seed, all points' samples handed together to :func:`maglevsim.sweep.run_points`
 (pool, Dask; no checkpoints). Axes may be ``irregularity.<key>``
-(:data:`maglevsim.irregularity.IRREGULARITY` and ``irregularity.spectrum``, e.g.
+(:data:`maglevsim.model.irregularity.IRREGULARITY` and ``irregularity.spectrum``, e.g.
 ``"irregularity.spectrum" = ["fra-3", "fra-4", "fra-5"]``).
 
 The Dataset: dimensions the axes, ``car`` and ``sample``; for each statistic of
@@ -24,15 +24,15 @@ from typing import Any
 import numpy as np
 
 from .errors import Shown
-from .params import Param
+from .model.params import Param
 
 __all__ = ["axis_names", "run"]
 
 
 def axis_names() -> dict[str, Param]:
     """The ``irregularity.<key>`` axis names -> their parameter."""
-    from .irregularity import IRREGULARITY
-    from .roughness import list_spectra
+    from .model.irregularity import IRREGULARITY
+    from .model.roughness import list_spectra
 
     out = {"irregularity.spectrum": Param("spectrum", "choice", "irregularity spectrum",
                                           choices=tuple(list_spectra()))}

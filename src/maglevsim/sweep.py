@@ -57,7 +57,6 @@ from typing import Any
 import numpy as np
 
 from . import schema
-from .case import Case
 from .errors import (
     ParameterError,
     brief,
@@ -68,6 +67,7 @@ from .errors import (
     check_path,
 )
 from .files import atomic_write
+from .model.case import Case
 from .results import Result
 from .simulate import check_case, simulate
 from .solver import get_scheme
@@ -158,7 +158,7 @@ def point_key(case: Case, coupling: str, speed: float, metrics: Callable | None 
     """Hash naming a point's checkpoint: of the whole case, the coupling, the speed, the
     extra-metrics function, the fields of :data:`maglevsim.schema.SWEEP_FIELDS` and the
     maglevsim version."""
-    from . import __version__
+    from ._version import __version__
 
     doc = {"format": CHECKPOINT_FORMAT, "version": __version__, "case": case.to_dict(),
            "coupling": coupling, "speed": repr(float(speed)),
@@ -403,7 +403,7 @@ def _worker_init(parent: int | None = None, deathsig: bool = False) -> None:
     from threadpoolctl import threadpool_limits
 
     threadpool_limits(limits=1)
-    from .plausibility import PlausibilityWarning
+    from .model.plausibility import PlausibilityWarning
 
     warnings.simplefilter("ignore", PlausibilityWarning)  # the sweeping process warns once
 
@@ -607,7 +607,7 @@ def run_points(items: list[tuple], *, workers: int = 1,
             if got is not None:
                 found[key] = got
     todo = [key for key in by_key if key not in found]
-    from .plausibility import PlausibilityWarning  # simulate's; a sweep does not repeat it
+    from .model.plausibility import PlausibilityWarning  # simulate's; a sweep does not repeat it
     total = len(items)
     counts = {key: keys.count(key) for key in set(keys)}
     state = {"done": sum(counts[k] for k in found)}

@@ -13,9 +13,9 @@ from typing import Any
 import numpy as np
 
 from . import schema
-from .case import Case
 from .errors import ParameterError, check_choice, check_int, check_range
-from .vehicle import GRAVITY
+from .model.case import Case
+from .model.vehicle import GRAVITY
 
 __all__ = ["SweepResult", "METRICS"]
 

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import presets
-from .case import Case
+from .model import presets
+from .model.case import Case
 from .sweep import run_points
 
 __all__ = ["VariantRow", "variant_cases", "run_variants", "spans_from_rest",

@@ -1,6 +1,7 @@
 """What a bridge engineer checks: moments, shears, reactions, deck acceleration, DAFs, codes.
 
-numpy only (scipy through :mod:`maglevsim.guideway`); never imports plotting, config or the CLI.
+numpy only (scipy through :mod:`maglevsim.model.guideway`); never imports plotting, config or the
+CLI.
 
 * :mod:`.beam`: mode-shape derivatives and closed-form static influence lines (sign
   conventions);

@@ -12,7 +12,8 @@ Sign conventions (used by all of :mod:`maglevsim.bridge`):
 * point loads ``F`` positive upward, like ``Result.magnet_force`` (a magnet pulls the guideway
   down: ``F < 0`` at rest).
 
-Mode shapes are those of :mod:`maglevsim.guideway` (paper Eqs. 21-24): ``phi = A sin(lam x/L)``
+Mode shapes are those of :mod:`maglevsim.model.guideway` (paper Eqs. 21-24): ``phi = A sin(lam
+x/L)``
 and, for the symmetric two-span modes, ``phi = A [sin(lam s) - sin(lam) sinh(lam s)/sinh(lam)]``
 with ``s = x/L`` on the left span and ``s = (2L - x)/L`` on the right one. Their derivatives
 are closed forms (d/dx = sgn/L d/ds with ``sgn = -1`` on the right span).
@@ -35,7 +36,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParameterError, Shown
-from ..guideway import KIND_SINE, KIND_TABLE, _sinh_ratio
+from ..model.guideway import KIND_SINE, KIND_TABLE, _sinh_ratio
 
 __all__ = ["QUANTITIES", "shape_derivatives", "support_positions", "static_influence",
            "static_reactions", "modal_stiffness"]
@@ -76,7 +77,7 @@ def shape_derivatives(guideway, x, order: int, *, n_modes: int | None = None,
     ndarray, (n_modes, len(x))
     """
     md = guideway.modes
-    if int(np.max(md.kind)) >= KIND_TABLE:  # maglevsim.modal_data: no closed-form derivatives
+    if int(np.max(md.kind)) >= KIND_TABLE:  # maglevsim.model.modal_data: no closed-form derivatives
         raise ParameterError("guideway", Shown("<ModalGuideway>"), "a guideway with built-in "
                              "modes (not yet: bridge quantities of user modal data)")
     n = md.lam.size if n_modes is None else int(n_modes)

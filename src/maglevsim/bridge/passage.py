@@ -343,7 +343,7 @@ class PassageBridge:
 
 
 def check_built_in(units, picked=None) -> None:
-    """Refuse units given by user modal data (:mod:`maglevsim.modal_data`): their shapes have
+    """Refuse units given by user modal data (:mod:`maglevsim.model.modal_data`): their shapes have
     no closed-form derivatives here (not yet); one :class:`ParameterError` naming the unit.
 
     Parameters
@@ -353,7 +353,7 @@ def check_built_in(units, picked=None) -> None:
     picked : list of int, optional
         The ones to check (default all).
     """
-    from ..guideway import KIND_TABLE
+    from ..model.guideway import KIND_TABLE
 
     for k in range(len(units)) if picked is None else picked:
         if int(np.max(units[k].modes.kind)) >= KIND_TABLE:
@@ -451,7 +451,7 @@ def passage_quantities(passage_result, x=None, *, units=None, n_modes: int | Non
     Examples
     --------
     >>> import maglevsim as ms
-    >>> from maglevsim.viaduct import Viaduct
+    >>> from maglevsim.model.viaduct import Viaduct
     >>> case = ms.presets.cai_chen_corrected(1, 1, n_modes=3)
     >>> res = ms.simulate_passage(case, Viaduct.series(case.guideway, 2), speed=60.0,
     ...                           coupling="uncoupled")

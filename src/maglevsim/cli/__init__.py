@@ -32,7 +32,7 @@ def _interrupted() -> None:
 try:
     import click
 
-    from .. import __version__
+    from .._version import __version__
     from .common import Group
     from .example import example_command
     from .plot import plot_command

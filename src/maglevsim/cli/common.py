@@ -23,9 +23,9 @@ from typing import IO, Any
 
 import click
 
-from .. import params, presets
 from ..errors import MaglevsimError, ParameterError, SimulationDiverged
 from ..files import atomic_write
+from ..model import params, presets
 from ..solver.schemes import SCHEMES  # the registry only: no numba
 
 __all__ = ["Group", "Interrupted", "WriteError", "error", "warn", "import_plotting",

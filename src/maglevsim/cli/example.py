@@ -7,8 +7,9 @@ from typing import Any
 
 import click
 
-from .. import __version__, presets
+from .._version import __version__
 from ..errors import check_choice
+from ..model import presets
 
 __all__ = ["example_command", "example_toml", "EXAMPLES"]
 

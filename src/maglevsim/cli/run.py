@@ -19,8 +19,8 @@ from typing import Any
 
 import click
 
-from .. import presets
 from ..errors import MISSING, ParameterError
+from ..model import presets
 from .common import (
     OPTION_NAMES,
     PRESET_SHAPE,
@@ -417,7 +417,7 @@ def _library_vehicle(case, label: str, name: str, coupling: str, n_cars: int | N
     """``run --vehicle NAME``: the case with the library vehicle, the coupling to use (the
     vehicle's unless ``--coupling`` was given) and the label. ``--cars`` / ``--magnets`` shape
     the ``moving-forces`` train and are refused with the other library vehicles."""
-    from .. import vehicles  # numpy only
+    from ..model import vehicles  # numpy only
 
     shape = {k: v for k, v in (("n_cars", n_cars), ("n_magnets", n_magnets)) if v is not None}
     rename = {"vehicle": "--vehicle", "n_cars": "--cars", "n_magnets": "--magnets"}
@@ -448,7 +448,7 @@ def presets_command() -> None:
         doc = (func.__doc__ or "").strip().splitlines()
         click.echo(f"{name:<{width}}  {doc[0] if doc else ''}")
     click.echo(f"\ndefault case file ('maglevsim run' without a case): {default_case_path()}")
-    from .. import vehicles  # numpy only
+    from ..model import vehicles  # numpy only
 
     click.echo("\nvehicle library ('maglevsim run --vehicle NAME'):")
     width = max(len(name) for name in [*vehicles.LIBRARY, *vehicles.NOT_YET])
@@ -506,9 +506,9 @@ def passage_command(case_file: Path | None, given: dict[str, Any], *, speed: flo
                              "in the case file")
     rigid = None
     if vehicle is not None:  # --vehicle NAME: a rigid contact, or a vehicle of the library
-        from .. import vehicles
         from ..contact import RIGID_LIBRARY  # numpy only
         from ..errors import check_choice
+        from ..model import vehicles
 
         check_choice("--vehicle", vehicle, [*vehicles.LIBRARY, *RIGID_LIBRARY])
         if vehicle in RIGID_LIBRARY:

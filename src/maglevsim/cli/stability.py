@@ -102,7 +102,7 @@ def stability_command(preset: str, rigid: bool, x_front: float | None, kp: float
         _at_speed(preset, speed, n_cars, n_magnets, n_modes, as_json)
         return
     from ..ems import linear
-    from ..ems.presets import ems_preset
+    from ..model.ems_presets import ems_preset
 
     own = {"ems-two-point": {"current_gain": "--current-gain"},
            "ems-train": {"n_cars": "--cars", "n_magnets": "--magnets", "gains": "--gains",
@@ -207,8 +207,8 @@ def _print_table(summary: dict, st) -> None:
 
 def _at_speed(preset: str, speed: float, n_cars: int | None, n_magnets: int | None,
               n_modes: int | None, as_json: bool) -> None:
-    from .. import presets
     from ..errors import check_positive
+    from ..model import presets
 
     check_positive("--speed", speed)
     kw = {k: v for k, v in (("n_cars", n_cars), ("n_magnets", n_magnets),

@@ -4,7 +4,7 @@ The physics (gap, force, coil, controllers) is written once, in the kernel's ext
 (``solver/hooks.py``: ``interface_force`` and ``extra_rhs`` of kind 2, ``ems_law``); this module
 builds their containers from a :class:`~maglevsim.Case` with ``Case.ems`` set and evaluates the
 recorded outputs with the same compiled formulas (``hooks.ems_outputs``). Equations and the gap's
-sign convention: :mod:`maglevsim.ems.magnet`.
+sign convention: :mod:`maglevsim.model.ems`.
 
 Static equilibrium (the run's start, exact): the vehicle at ``Vehicle.static_equilibrium()``
 (its internal statics only depend on the magnet forces, which the EMS magnets carry as the
@@ -19,9 +19,9 @@ import math
 
 import numpy as np
 
-from ..case import Case
 from ..errors import ParameterError
-from .magnet import EmsSuspension
+from ..model.case import Case
+from ..model.ems import EmsSuspension
 
 __all__ = ["EMS_PARAMS", "magnet_label", "static_loads", "ems_params", "static_state",
            "default_step", "outputs", "guideway_rates", "EMS_LAMBDA_DT"]

@@ -1,10 +1,10 @@
 """Linear stability of EMS levitation about the static equilibrium (issue 13, part D).
 
-Equations and sign convention are those of :mod:`maglevsim.ems.magnet` (G1, M1-M4, C1-C4).
+Equations and sign convention are those of :mod:`maglevsim.model.ems` (G1, M1-M4, C1-C4).
 The system: the vehicle of :class:`maglevsim.Vehicle` (car bodies, magnets, secondary and
 intercar suspensions; its linear primary is taken out) hanging on EMS magnets
-(:class:`maglevsim.ems.magnet.EmsMagnet`) held by a gap controller
-(:class:`maglevsim.ems.magnet.GapController`), on a rigid guideway or at rest on a flexible
+(:class:`maglevsim.model.ems.EmsMagnet`) held by a gap controller
+(:class:`maglevsim.model.ems.GapController`), on a rigid guideway or at rest on a flexible
 one (the modes of every unit a magnet stands on). Nonlinear equations (SI, heave positive up;
 ``y`` the vehicle displacements of :class:`~maglevsim.Vehicle`, ``q`` the modal coordinates of
 the loaded units, ``P`` the rows of the magnet DOFs, ``Phi`` the mode shapes at the magnets)::
@@ -46,8 +46,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..errors import ParameterError, check_choice, check_range
-from ..guideway import Guideway
-from ..vehicle import Vehicle
+from ..model.guideway import Guideway
+from ..model.vehicle import Vehicle
 
 __all__ = ["LinearSystem", "Stability", "linearise", "static_state", "rhs", "analyse",
            "root_locus", "MARGINAL_RTOL", "magnet_positions"]

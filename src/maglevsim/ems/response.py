@@ -2,7 +2,7 @@
 harmonic frequency response.
 
 The irregularity ``r(x)`` under magnet ``m`` enters the gap exactly as the guideway's
-deflection does (:mod:`maglevsim.ems.magnet`, Eq. G1: ``delta = delta_ref + u - y_p`` with
+deflection does (:mod:`maglevsim.model.ems`, Eq. G1: ``delta = delta_ref + u - y_p`` with
 ``u = w + r``; :mod:`maglevsim.ems.linear`, L1 with ``Phi q`` -> ``Phi q + r``), and its time
 derivative ``r'_m = v dr/dx`` enters the gap rate. So near the equilibrium
 

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from ..case import Case
+from ..model.case import Case
 
 __all__ = ["EmsResult", "STATUSES", "EMS_FIELDS"]
 

@@ -2,9 +2,9 @@
 statistics.
 
 :func:`rough_transit` runs the EMS kernel (:func:`maglevsim.ems.run.transit`'s driver) over
-the run length of the irregularity (:func:`maglevsim.irregularity.run_length`: whole units,
+the run length of the irregularity (:func:`maglevsim.model.irregularity.run_length`: whole units,
 the settling length left out of the statistics), the profile under every magnet through
-extension point 3 (:func:`maglevsim.irregularity.profile_of`, the same profile a passive
+extension point 3 (:func:`maglevsim.model.irregularity.profile_of`, the same profile a passive
 rough run sees: the gap includes ``r(x)``, the gap rate ``v r'(x)``), on the flexible guideway
 or, with ``rigid_guideway = true``, a rigid one (the modal loads off: ``u = r(x)``). The
 static equilibrium it starts from makes every gap ``delta0`` with the profile under it.
@@ -27,8 +27,8 @@ from typing import Any
 
 import numpy as np
 
-from ..case import Case
 from ..errors import ParameterError
+from ..model.case import Case
 from .result import EmsResult
 
 __all__ = ["rough_transit", "EmsRoughResult", "STATISTICS"]
@@ -117,7 +117,7 @@ def rough_transit(case: Case, speed: float | None = None, *, speed_ratio: float 
     ParameterError
         No EMS magnets or no irregularity, Monte Carlo samples, bad input, a run over budget.
     """
-    from .. import irregularity as irm
+    from ..model import irregularity as irm
     from ..rough import rigid_case
     from ..simulate import resolve_speed
     from ..solver.model import profile_input

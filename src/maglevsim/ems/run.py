@@ -20,9 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..case import Case
 from ..errors import ParameterError, check_instance, check_int, check_positive, check_range
-from ..params import Param, check_fields
+from ..model.case import Case
+from ..model.params import Param, check_fields
 from . import control
 from .result import EmsResult
 

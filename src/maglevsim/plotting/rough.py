@@ -4,7 +4,7 @@
 * ``"profile_psd"``: the profile's periodogram (Welch) against the target spectrum
   S(Omega) in the band;
 * ``"acceleration_psd"``: each car body's acceleration PSD (Welch, after settling), the
-  frequency-domain estimate ``|H|^2 S_t`` of :mod:`maglevsim.roughness.frequency` when the
+  frequency-domain estimate ``|H|^2 S_t`` of :mod:`maglevsim.model.roughness.frequency` when the
   profile came from a spectrum (rigid-guideway reference), the ISO 2631-1 comfort band and
   EN 12299 N_MV of each car in the legend, and a PSD criterion file (``criterion=``) if given;
 * ``"history"``: the car bodies' accelerations over time, the settling length shaded.
@@ -59,7 +59,7 @@ def plot_profile_psd(res, ax=None, **kw: Any):
     omega = 2 * np.pi * n[1:]
     ax.loglog(omega, s[1:] / (2 * np.pi), lw=0.8, label="profile (Welch)", **kw)
     if res.spectrum not in ("", "harmonic", "given") and np.all(np.isfinite(res.band)):
-        from ..roughness import get_spectrum, list_spectra
+        from ..model.roughness import get_spectrum, list_spectra
 
         if res.spectrum in list_spectra():
             spec = get_spectrum(res.spectrum)
@@ -86,8 +86,8 @@ def plot_acceleration_psd(res, ax=None, *, criterion=None, **kw: Any):
             f"N_MV {st['n_mv'][i]:.2f} ({st['en_band'][i]})"), **kw)
     if (res.spectrum not in ("", "harmonic", "given") and np.all(np.isfinite(res.band))
             and res.rigid_guideway):
-        from ..roughness import get_spectrum, list_spectra
-        from ..roughness.frequency import carbody_acceleration_psd
+        from ..model.roughness import get_spectrum, list_spectra
+        from ..runs.frequency import carbody_acceleration_psd
 
         if res.spectrum in list_spectra():
             scale = float(res.case.irregularity.scale) if res.case.irregularity else 1.0

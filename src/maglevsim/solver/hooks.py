@@ -222,9 +222,9 @@ def table_eval(xi, nk, tx, tc, kind, phi, dphi, row):
     ``guideway.KIND_TABLE``: user modal data) at local position ``xi`` (m) into row ``row`` of
     ``phi`` and ``dphi``; the other modes are left as :func:`shape_eval` set them.
 
-    The shapes are the natural cubic splines of :mod:`maglevsim.modal_data`, given by their
+    The shapes are the natural cubic splines of :mod:`maglevsim.model.modal_data`, given by their
     ``nk`` knots ``tx`` (m) and coefficients ``tc`` (4, >= nk - 1, n_modes)
-    (:meth:`maglevsim.modal_data.ModalGuideway.spline_coefficients`): on the piece
+    (:meth:`maglevsim.model.modal_data.ModalGuideway.spline_coefficients`): on the piece
     ``tx[k] <= xi < tx[k + 1]`` (found by bisection; before the first knot or after the last
     the end piece is continued, as scipy's spline does), ``d = xi - tx[k]``,
     ``phi = ((c0 d + c1) d + c2) d + c3`` and ``phi' = (3 c0 d + 2 c1) d + c2``."""

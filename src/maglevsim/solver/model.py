@@ -274,7 +274,7 @@ def _csr(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def vehicle_model(vehicle, interface_kind: int = INTERFACE_LINEAR) -> VehicleModel:
-    """Kernel arrays of ``vehicle`` (:class:`maglevsim.vehicle.Vehicle`).
+    """Kernel arrays of ``vehicle`` (:class:`maglevsim.model.vehicle.Vehicle`).
 
     With an interface other than the linear default, the primary k_p, c_p are taken out of
     the vehicle matrices: the interface force then acts on the magnet as ``-F / m_p``.
@@ -303,7 +303,7 @@ def vehicle_model(vehicle, interface_kind: int = INTERFACE_LINEAR) -> VehicleMod
 
 
 def guideway_model(guideway, n_slots: int) -> GuidewayModel:
-    """Kernel arrays of ``guideway`` (:class:`maglevsim.guideway.Guideway`) on ``n_slots``.
+    """Kernel arrays of ``guideway`` (:class:`maglevsim.model.guideway.Guideway`) on ``n_slots``.
 
     User modal data (a ``ModalGuideway``) also get their spline in ``s_tn``, ``s_tx``,
     ``s_tc`` (one row: the series' unit), read by the scalar core when it evaluates the shapes
@@ -328,7 +328,7 @@ def guideway_model(guideway, n_slots: int) -> GuidewayModel:
 
 def viaduct_guideway_model(guideways, bounds, n_slots: int) -> GuidewayModel:
     """Kernel arrays of a viaduct as built: unit ``u`` (``guideways[u]``, a
-    :class:`maglevsim.guideway.Guideway`, from ``bounds[u]`` to ``bounds[u + 1]``, m) is held
+    :class:`maglevsim.model.guideway.Guideway`, from ``bounds[u]`` to ``bounds[u + 1]``, m) is held
     in slot ``u % n_slots``; the slots are filled with the first ``n_slots`` units and
     reloaded by :func:`load_slot` as the train moves on. Every unit's modes are padded to the
     most modes of any unit (``lam = amp = w^2 = 0``: a padded coordinate stays exactly 0).
@@ -452,14 +452,18 @@ def controls(scheme: Scheme, dt: float, convective: bool = True, iter_tol: float
                     int(max_iter))
 
 
-def profile_input(x: np.ndarray, r: np.ndarray) -> GuidewayInput:
+def profile_input(x: np.ndarray, r: np.ndarray,
+                  slope: np.ndarray | None = None) -> GuidewayInput:
     """Extension point 3 from a profile ``r`` (m) sampled at equally spaced ``x`` (m).
 
-    The slope is interpolated linearly from central differences at the samples (one-sided
-    at the ends), so r and r' are consistent to O(dx^2).
+    The slope r' (-) is ``slope`` where given (e.g. a generated profile's exact
+    :attr:`maglevsim.model.roughness.Profile.slope`), else interpolated linearly from central
+    differences at the samples (one-sided at the ends), so r and r' are consistent to O(dx^2).
     """
     x = _f(x)
     r = _f(r)
+    if slope is not None and _f(slope).shape != r.shape:
+        raise ValueError("profile_input: slope must have the shape of r")
     if x.ndim != 1 or x.size < 2 or x.shape != r.shape:
         raise ValueError("profile_input: x and r must be 1-D of equal length >= 2")
     # the spacing from the end points: x[1] - x[0] carries the rounding of x[1] (relative
@@ -467,20 +471,22 @@ def profile_input(x: np.ndarray, r: np.ndarray) -> GuidewayInput:
     dx = float((x[-1] - x[0]) / (x.size - 1))
     if not np.allclose(np.diff(x), dx, rtol=1e-9, atol=0.0) or dx <= 0:
         raise ValueError("profile_input: x must be increasing and equally spaced")
-    return GuidewayInput(INPUT_PROFILE, float(x[0]), dx, r, _f(np.gradient(r, dx)))
+    dr = _f(np.gradient(r, dx)) if slope is None else _f(slope)
+    return GuidewayInput(INPUT_PROFILE, float(x[0]), dx, r, dr)
 
 
 def mode_curvatures(guideway, x: np.ndarray) -> np.ndarray:
     """Curvatures ``phi_n''(x)`` (1/m^2) of every mode at local positions ``x`` (m) of a unit.
 
-    Closed form of the second derivative of the shapes of :mod:`maglevsim.guideway`:
+    Closed form of the second derivative of the shapes of :mod:`maglevsim.model.guideway`:
     ``-(lam/L)^2 sin`` for simply supported spans; for the two-span unit (``s = x / L``
     mirrored about the middle support) ``(lam/L)^2 amp (-sin(lam s) - sin(lam) (a - b) / d)``
     with ``a = exp(lam (s - 1))``, ``b = exp(-lam (s + 1))``, ``d = 1 - exp(-2 lam)``.
     Returns shape (n_modes, len(x)).
     """
     md = guideway.modes
-    if int(np.max(md.kind)) >= 2:  # guideway.KIND_TABLE: user modal data (maglevsim.modal_data)
+    # guideway.KIND_TABLE: user modal data (maglevsim.model.modal_data)
+    if int(np.max(md.kind)) >= 2:
         raise ValueError("mode_curvatures: not yet for user modal data (tabulated shapes)")
     L = guideway.span_length
     x = np.atleast_1d(np.asarray(x, dtype=float))

@@ -36,8 +36,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..case import Case
 from ..errors import ParameterError, SimulationDiverged, check_choice, check_int
+from ..model.case import Case
 from .floquet import MARGINAL_TOL, verdict_of  # noqa: F401 - re-exported
 from .model import Extensions, build_model
 from .schemes import get_scheme

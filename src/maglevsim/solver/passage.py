@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..case import SolverSettings
+from ..model.case import SolverSettings
 from .decay import free_decay_peak
 from .model import Extensions, build_model
 from .schemes import Scheme, get_scheme

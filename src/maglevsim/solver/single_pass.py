@@ -10,7 +10,7 @@ where something changes:
   unit's modal data are loaded into its slot, its coordinates start at zero;
 * the rear magnet has left a unit (the midpoint of the next step lies beyond it): the unit is
   released, its free vibration solved exactly (:mod:`.decay`), its slot freed;
-* a piece of the speed profile ends (:class:`maglevsim.viaduct.Segment`): each piece of
+* a piece of the speed profile ends (:class:`maglevsim.model.viaduct.Segment`): each piece of
   constant acceleration is stepped with ``dt_k = T / ceil(T / dt)`` over what remains of it
   (never above the ``dt`` chosen at the highest speed), so a change of acceleration falls on
   a step boundary and the motion within each call is the exact ``x0 + v0 t + a t^2 / 2`` of
@@ -148,8 +148,8 @@ def run_passage(vehicle, viaduct, segments, scheme: Scheme, dt_max: float, obs_x
     Parameters
     ----------
     vehicle : Vehicle
-    viaduct : maglevsim.viaduct.Viaduct
-    segments : list of maglevsim.viaduct.Segment
+    viaduct : maglevsim.model.viaduct.Viaduct
+    segments : list of maglevsim.model.viaduct.Segment
         The speed profile's pieces from the start to the end of the run
         (:meth:`SpeedProfile.segments`): the run ends with the last piece, where every unit
         must have been left by the rear magnet.

@@ -24,9 +24,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..case import SolverSettings
 from ..errors import ParameterError, SimulationDiverged, check_choice
-from ..params import KERNELS, SUPPORT_RECORDS
+from ..model.case import SolverSettings
+from ..model.params import KERNELS, SUPPORT_RECORDS
 from . import leaving, rk4, vector
 from .decay import free_decay_peak
 from .model import (

@@ -10,8 +10,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError
-from ..guideway import KIND_TABLE, Guideway
-from ..vehicle import GRAVITY, Vehicle
+from ..model.guideway import KIND_TABLE, Guideway
+from ..model.vehicle import GRAVITY, Vehicle
 from .model import ShapeTable, guideway_model, vehicle_model
 
 #: longest shape table (rows) kept; beyond it the shapes are evaluated at each stage

@@ -62,7 +62,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ParameterError, check_choice, check_positive
+from ..errors import ParameterError, check_choice, check_positive
 from .guideway import KIND_TABLE, Guideway, ModalBasis
 
 __all__ = ["ModalGuideway", "modal_guideway", "load_modal_data", "KIND_TABLE", "NORM_TOL",

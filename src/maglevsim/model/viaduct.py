@@ -18,7 +18,7 @@ acceleration is constant, so the motion is exact in closed form on each piece::
 
 Before the first table point and after the last, the speed is held at the end value.
 
-Both classes check their fields with the table pattern of :mod:`maglevsim.params`
+Both classes check their fields with the table pattern of :mod:`maglevsim.model.params`
 (:data:`VIADUCT`, :data:`PROFILE`); relations between fields (units that connect, a table
 increasing in x or t, a speed that stays positive until the train has left) are checked in the
 class or by :meth:`SpeedProfile.segments`, each as one :class:`ParameterError` naming the
@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ParameterError, check_instance
+from ..errors import ParameterError, check_instance
 from .guideway import Guideway
 from .params import Param, _table, check_fields
 

@@ -41,7 +41,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from .errors import (
+from ..errors import (
     ParameterError,
     check_bool,
     check_choice,
@@ -70,7 +70,7 @@ KERNELS = ("auto", "scalar", "vector")
 #: what the histories record at a step start where a magnet is exactly on a support: the span
 #: it is leaving (the left-hand limit, default) or the one it enters (the kernel's stage 1)
 SUPPORT_RECORDS = ("leaving", "entering")
-#: the readings of the paper's Table 1 (:func:`maglevsim.presets.cai_chen`, ``table1``)
+#: the readings of the paper's Table 1 (:func:`maglevsim.model.presets.cai_chen`, ``table1``)
 TABLE1_READINGS = ("per-car", "per-magnet")
 #: the largest number of cars, and of magnets per car
 MAX_COUNT = 1000

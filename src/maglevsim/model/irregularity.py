@@ -1,9 +1,9 @@
 """The ``[irregularity]`` of a case: which rough guideway a run crosses, and how far.
 
 A :class:`Irregularity` is plain frozen data, checked like the other model classes against
-one table of parameters (:data:`IRREGULARITY`, the :mod:`maglevsim.params` pattern). The
+one table of parameters (:data:`IRREGULARITY`, the :mod:`maglevsim.model.params` pattern). The
 profile itself is made from it by :func:`profile_of` (seeded generation from a spectrum of
-:mod:`maglevsim.roughness`, a user PSD table, or a measured profile). A case without it
+:mod:`maglevsim.model.roughness`, a user PSD table, or a measured profile). A case without it
 (``Case.irregularity = None``) runs exactly as before: the periodic steady state.
 
 Seeds. One run uses ``seed``: ``numpy.random.default_rng(seed)``. A Monte Carlo run of
@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ParameterError, check_keywords
+from ..errors import ParameterError, check_keywords
 from .params import Param, check_fields
 
 __all__ = ["Irregularity", "IRREGULARITY", "profile_of", "rng_of", "sample_seeds",
@@ -95,11 +95,11 @@ class Irregularity:
     Parameters
     ----------
     spectrum : str, optional
-        A spectrum of :func:`maglevsim.roughness.list_spectra` (``"fra-4"``, ...).
+        A spectrum of :func:`maglevsim.model.roughness.list_spectra` (``"fra-4"``, ...).
     psd_file : str, optional
-        A user PSD table (CSV, :func:`maglevsim.roughness.table_spectrum`).
+        A user PSD table (CSV, :func:`maglevsim.model.roughness.table_spectrum`).
     profile_file : str, optional
-        A measured profile (CSV of x, r in m, :func:`maglevsim.roughness.load_profile`).
+        A measured profile (CSV of x, r in m, :func:`maglevsim.model.roughness.load_profile`).
     harmonic : (float, float), optional
         A single harmonic ``r = a cos(2 pi x / lambda)``: ``(a, lambda)``, m (the
         verification case). Exactly one of ``spectrum``, ``psd_file``, ``profile_file``,
@@ -108,7 +108,7 @@ class Irregularity:
         Seed of a single run's profile (``numpy.random.default_rng(seed)``). Default 0.
     band : (float, float), optional
         Wavelengths ``(lambda_min, lambda_max)`` of the generated profile, m. Default:
-        :func:`maglevsim.roughness.default_band` for the vehicle and speed.
+        :func:`maglevsim.model.roughness.default_band` for the vehicle and speed.
     dx : float, optional
         Profile step, m. Default ``lambda_min / 20`` (:data:`POINTS_PER_WAVELENGTH`).
     length : float, optional
@@ -303,13 +303,13 @@ def default_dx(band: tuple[float, float]) -> float:
 def profile_of(irr: Irregularity, vehicle, speed: float, x_start: float, x_end: float):
     """The profile a run sees over ``[x_start, x_end]`` (m), one step beyond each end (so that
     every RK4 stage position lies inside the samples): generated from the spectrum or PSD
-    table (:func:`maglevsim.roughness.generate_profile`) with the run's generator
+    table (:func:`maglevsim.model.roughness.generate_profile`) with the run's generator
     (:func:`rng_of`), a single harmonic, or the measured one; times ``irr.scale``.
 
     Returns ``(x, r, slope, info)``: samples (m), elevations (m), slopes dr/dx (1: exact for
     generated profiles and the harmonic, central differences for a measured one) and a dict
     of what made them (``spectrum``, ``band``, ``dx``, ``seed``, ``master_seed``, ``sample``,
-    ``metadata``: :meth:`maglevsim.roughness.Profile.metadata` and the scale).
+    ``metadata``: :meth:`maglevsim.model.roughness.Profile.metadata` and the scale).
 
     Raises
     ------

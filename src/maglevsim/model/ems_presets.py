@@ -16,7 +16,7 @@ file with an entry that lacks one. Two presets:
     with its magnets at its ends, so that they stand at 14.4 m (front) and 9.6 m. With
     ``pitch=True`` the body also pitches (uniform-body inertia ``m_s l^2 / 12``: an assumption).
 ``ems-train``
-    Cai & Chen's cars (:func:`maglevsim.presets.cai_chen`) whose N magnets per car are the
+    Cai & Chen's cars (:func:`maglevsim.model.presets.cai_chen`) whose N magnets per car are the
     magnet of Li et al. 2015, each carrying the Cai-Chen magnet's static load
     ``(m_s / N + m_p) g``; the gains are the midpoints (a choice) of the published ranges of
     the ``"high-speed"`` (PD law, J. Southwest Jiaotong Univ. 2024) or ``"medium-low-speed"``
@@ -42,11 +42,11 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib import resources
 
-from ..case import Case
 from ..errors import ParameterError, check_choice, check_keywords, check_positive
-from ..guideway import Guideway
-from ..vehicle import GRAVITY, Vehicle
-from .magnet import EmsMagnet, EmsSuspension, GapController
+from .case import Case
+from .ems import EmsMagnet, EmsSuspension, GapController
+from .guideway import Guideway
+from .vehicle import GRAVITY, Vehicle
 
 __all__ = ["EmsPreset", "ems_preset", "preset_data", "EMS_PRESETS", "STATUSES", "GAIN_SETS"]
 
@@ -179,7 +179,7 @@ def _train(n_cars: int = 2, n_magnets: int = 8, gains: str = "medium-low-speed",
            kp: float | None = None, kd: float | None = None, n_modes: int = 10,
            guideway: str = "single", corrected: bool = True,
            x_front: float | None = None) -> EmsPreset:
-    from .. import presets
+    from . import presets
 
     data = preset_data("ems-train")
     check_choice("gains", gains, GAIN_SETS)

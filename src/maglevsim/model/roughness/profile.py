@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ParameterError, check_positive, check_range
+from ...errors import ParameterError, check_positive, check_range
 from .spectra import Spectrum, _read_two_columns, _table_integrals, check_band
 
 __all__ = ["Profile", "generate_profile", "load_profile", "default_band",
@@ -121,15 +121,6 @@ class Profile:
             out["n_lines"] = self.n_lines
         return out
 
-    def as_input(self):
-        """The kernel's extension point 3 (:class:`maglevsim.solver.model.GuidewayInput`) with
-        this profile's own slope (imports the solver)."""
-        from ..solver.model import INPUT_PROFILE, GuidewayInput
-
-        return GuidewayInput(INPUT_PROFILE, float(self.x[0]), self.dx,
-                             np.ascontiguousarray(self.r, dtype=float),
-                             np.ascontiguousarray(self.slope, dtype=float))
-
 
 # --------------------------------------------------------------------------- default band
 def default_band(vehicle, speed) -> tuple[float, float]:
@@ -213,7 +204,7 @@ def generate_profile(spec: Spectrum, length, *, band, dx, rng, x0=0.0) -> Profil
     Parameters
     ----------
     spec : Spectrum
-        :func:`~maglevsim.roughness.get_spectrum` or :func:`table_spectrum`.
+        :func:`~maglevsim.model.roughness.get_spectrum` or :func:`table_spectrum`.
     length : float
         Profile length, m (samples at ``x0 + j dx``, j = 0 .. ceil(length / dx)).
     band : (float, float)

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, replace
 
+from ..errors import check_instance, check_keywords
 from . import params
-from .ems.magnet import EmsSuspension
-from .errors import check_instance, check_keywords
+from .ems import EmsSuspension
 from .guideway import Guideway
 from .irregularity import Irregularity
 from .params import START_MODES
@@ -83,7 +83,7 @@ class SolverSettings:
     support_record: str = "leaving"
 
     def __post_init__(self) -> None:
-        params.check_fields(self, params.SOLVER)  # the table maglevsim.params.SOLVER
+        params.check_fields(self, params.SOLVER)  # the table maglevsim.model.params.SOLVER
 
 
 @dataclass(frozen=True)
@@ -102,14 +102,14 @@ class Case:
         EMS magnets with gap control in place of the passive primary (:mod:`maglevsim.ems`);
         ``None`` (default): the passive Cai-Chen primary, results unchanged.
     irregularity : Irregularity, optional
-        A rough guideway (:mod:`maglevsim.irregularity`): the case is then run over a fixed
+        A rough guideway (:mod:`maglevsim.model.irregularity`): the case is then run over a fixed
         length by :func:`maglevsim.rough.simulate_rough`. Default None: the smooth guideway.
 
     Raises
     ------
     ParameterError
         For a field of the wrong type (``Case("abc", guideway)``); for a preset by name use
-        :func:`maglevsim.presets.get`.
+        :func:`maglevsim.model.presets.get`.
     """
 
     vehicle: Vehicle
@@ -120,7 +120,7 @@ class Case:
     irregularity: Irregularity | None = None
 
     def __post_init__(self) -> None:
-        hint = " (a preset by name: maglevsim.presets.get(name))"
+        hint = " (a preset by name: maglevsim.model.presets.get(name))"
         check_instance("vehicle", self.vehicle, Vehicle, "a maglevsim.Vehicle"
                        + (hint if isinstance(self.vehicle, str) else ""))
         check_instance("guideway", self.guideway, Guideway, "a maglevsim.Guideway")
@@ -131,7 +131,7 @@ class Case:
             check_instance("ems", self.ems, EmsSuspension, "a maglevsim.ems.EmsSuspension or None")
         if self.irregularity is not None:
             check_instance("irregularity", self.irregularity, Irregularity,
-                           "a maglevsim.irregularity.Irregularity, or None")
+                           "a maglevsim.model.irregularity.Irregularity, or None")
 
     def with_vehicle(self, **changes) -> Case:
         """Copy with vehicle fields changed."""

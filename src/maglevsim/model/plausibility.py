@@ -105,7 +105,7 @@ def message(vehicle) -> str | None:
     if not found:
         return None
     return ("implausible vehicle: " + "; ".join(found) + " (ranges: judgements, "
-            "maglevsim.plausibility; Table 1 as printed is outside them, the preset "
+            "maglevsim.model.plausibility; Table 1 as printed is outside them, the preset "
             "cai-chen-corrected has its inferred values)")
 
 

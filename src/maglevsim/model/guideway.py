@@ -26,8 +26,8 @@ from functools import cached_property
 
 import numpy as np
 
+from ..errors import check_int
 from . import params
-from .errors import check_int
 from .params import DAMPING_MODELS, SPAN_TYPES
 
 __all__ = ["Guideway", "ModalBasis", "tan_tanh_roots", "SPAN_TYPES", "DAMPING_MODELS"]
@@ -35,7 +35,8 @@ __all__ = ["Guideway", "ModalBasis", "tan_tanh_roots", "SPAN_TYPES", "DAMPING_MO
 # mode kinds understood by the compiled kernels (solver/hooks.py shape_eval, solver/model.py)
 KIND_SINE = 0  # A sin(lam x / L) over the whole unit
 KIND_SYMMETRIC = 1  # two-span symmetric mode, mirrored about x = L
-KIND_TABLE = 2  # user modal data (maglevsim.modal_data): the half-step table, or the slot's spline
+# user modal data (maglevsim.model.modal_data): the half-step table, or the slot's spline
+KIND_TABLE = 2
 #                where shapes are evaluated in place (single passages, accelerating motions)
 
 
@@ -76,7 +77,7 @@ def _extra_damping(gw, w: np.ndarray) -> np.ndarray:
 def _check_damping(gw) -> None:
     """The fields of the Rayleigh and table models go with their model, and give zeta in
     [0, 1) for every retained mode (a ParameterError naming the field otherwise)."""
-    from .errors import ParameterError
+    from ..errors import ParameterError
 
     model = gw.damping_model
     for name, owner in (("rayleigh_frequencies", "rayleigh"), ("rayleigh_ratios", "rayleigh"),
@@ -197,7 +198,7 @@ class Guideway:
     damping_table: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
-        params.check_fields(self, params.GUIDEWAY)  # the table maglevsim.params.GUIDEWAY
+        params.check_fields(self, params.GUIDEWAY)  # the table maglevsim.model.params.GUIDEWAY
         _check_damping(self)
 
     # ------------------------------------------------------------------ scalars

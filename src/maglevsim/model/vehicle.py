@@ -27,8 +27,8 @@ from functools import cached_property
 
 import numpy as np
 
+from ..errors import ParameterError
 from . import params
-from .errors import ParameterError
 
 __all__ = ["Vehicle", "GRAVITY"]
 
@@ -88,7 +88,7 @@ class Vehicle:
     _positions: tuple[float, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        # types and ranges: the table maglevsim.params.VEHICLE; here only what relates fields
+        # types and ranges: the table maglevsim.model.params.VEHICLE; here only what relates fields
         params.check_fields(self, params.VEHICLE)
         if self.magnet_positions is None:
             n, l = self.n_magnets, self.car_length

@@ -1,10 +1,10 @@
 """The vehicle library: the classical moving-load models beside Cai & Chen's maglev vehicle.
 
-Every entry is a preset of the one vehicle model of :mod:`maglevsim.vehicle` (M cars x N
+Every entry is a preset of the one vehicle model of :mod:`maglevsim.model.vehicle` (M cars x N
 magnets, each car body on secondary springs and dampers over its magnets, each magnet on the
 primary spring-damper in point contact with the guideway) together with the coupling scheme that
 gives the classical model its meaning. The guideway equations are those of
-:mod:`maglevsim.guideway` (Eq. 25 of the paper)::
+:mod:`maglevsim.model.guideway` (Eq. 25 of the paper)::
 
     q_n'' + 2 zeta_n w_n q_n' + w_n^2 q_n = (1 / (m L)) sum_j F_j phi_n(x_j(t))        (G)
 
@@ -51,8 +51,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 
+from ..errors import ParameterError, check_choice, check_keywords
 from . import params
-from .errors import ParameterError, check_choice, check_keywords
 from .presets import CORRECTIONS, TABLE1
 from .vehicle import Vehicle
 

@@ -54,7 +54,7 @@ import math
 from dataclasses import dataclass
 
 from ..errors import ParameterError, check_instance
-from ..params import Param, check_fields
+from .params import Param, check_fields
 
 __all__ = ["EmsMagnet", "GapController", "EmsSuspension", "MAGNET", "CONTROLLER", "LAWS",
            "RATES", "mu_0"]
@@ -72,7 +72,7 @@ LAWS = ("pd", "pid")
 #: what the derivative term feeds back
 RATES = ("gap", "absolute")
 
-#: the fields of :class:`EmsMagnet` (the table pattern of :mod:`maglevsim.params`)
+#: the fields of :class:`EmsMagnet` (the table pattern of :mod:`maglevsim.model.params`)
 MAGNET: dict[str, Param] = {p.name: p for p in (
     Param("turns", "int", "coil turns N", lo=1),
     Param("pole_area", "float", "pole area A", "m^2", lo=0.0, lo_open=True),

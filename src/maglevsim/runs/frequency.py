@@ -27,8 +27,8 @@ import math
 import numpy as np
 
 from ..errors import ParameterError, check_positive
-from .profile import default_band
-from .spectra import Spectrum, check_band
+from ..model.roughness.profile import default_band
+from ..model.roughness.spectra import Spectrum, check_band
 
 __all__ = ["carbody_response", "carbody_acceleration_psd", "input_psd", "carbody_rms"]
 
@@ -45,7 +45,7 @@ def _freqs(freq) -> np.ndarray:
 
 
 def _vehicle(vehicle):
-    from ..vehicle import Vehicle
+    from ..model.vehicle import Vehicle
 
     if not isinstance(vehicle, Vehicle):
         raise ParameterError("vehicle", type(vehicle).__name__, "a maglevsim.Vehicle")

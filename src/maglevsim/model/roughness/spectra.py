@@ -33,18 +33,19 @@ import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..errors import MISSING, ParameterError, check_path, check_positive, choice_words
+from ...errors import MISSING, ParameterError, check_path, check_positive, choice_words
 
 __all__ = ["Spectrum", "get_spectrum", "list_spectra", "table_spectrum", "load_table",
            "SPECTRA_FILE"]
 
 #: the data file of the shipped spectra
-SPECTRA_FILE = Path(__file__).resolve().parent.parent / "data" / "spectra" / "spectra.toml"
+SPECTRA_FILE = Path(str(resources.files("maglevsim").joinpath("data", "spectra", "spectra.toml")))
 
 _KINDS = ("fra", "german", "power", "table")
 

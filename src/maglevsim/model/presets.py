@@ -23,9 +23,9 @@ shown in ``maglevsim reproduce``.
 
 from __future__ import annotations
 
+from ..errors import check_bool, check_choice, check_keywords
 from . import params
 from .case import Case, SolverSettings
-from .errors import check_bool, check_choice, check_keywords
 from .guideway import Guideway
 from .vehicle import Vehicle
 
