@@ -21,7 +21,7 @@ Cases (one table row each, every run in a fresh subprocess of the same interpret
 In the subprocess maglevsim is imported and warmed up (numba cache loaded) on a tiny case, the
 baseline ``ru_maxrss`` is read, the case is run once and ``ru_maxrss`` read again. The table
 gives the increase of the peak resident set over the baseline against the target
-(1 MB = 10^6 bytes), the budget's estimate (:func:`maglevsim.budget.estimate`), and the wall
+(1 MB = 10^6 bytes), the budget's estimate (:func:`maglevsim.solver.budget.estimate`), and the wall
 time of the run.
 
 ``--quick`` (smoke test): 3 cars x 2 magnets over 20 units, and 2 cars x 4 magnets, 20 modes,
@@ -80,8 +80,7 @@ def _maxrss() -> int:
 
 def child(spec: dict) -> dict:
     """The measured run (in the subprocess)."""
-    from maglevsim import budget
-    from maglevsim.solver import System, choose_step, slots_needed
+    from maglevsim.solver import System, budget, choose_step, slots_needed
 
     warm_up(("coupled",))
     case = ms.presets.cai_chen(n_cars=spec["cars"], n_magnets=spec["magnets"],
@@ -144,8 +143,8 @@ def main(argv: list[str] | None = None) -> int:
     print_table(HEADER, rows)
     print("peak = resource.getrusage(RUSAGE_SELF).ru_maxrss after the run; baseline = the same "
           "just before it (after import and warm-up).")
-    print("estimate: maglevsim.budget.estimate (the larger of set-up and run), the number the "
-          "max_memory budget is checked against before the run; Result arrays: the returned "
+    print("estimate: maglevsim.solver.budget.estimate (the larger of set-up and run), the number "
+          "the max_memory budget is checked against before the run; Result arrays: the returned "
           "Result's arrays (the reported passage).")
     print("Recording: one history buffer of a unit period is recycled; of each unit period "
           "the driver keeps the vehicle's histories and the modal history of each unit still "

@@ -18,13 +18,12 @@ import pytest
 from click.testing import CliRunner
 
 import maglevsim as ms
-from maglevsim import budget
 from maglevsim.cli import cli
 from maglevsim.config import case_to_toml, load_case
 from maglevsim.errors import BudgetExceeded, ParameterError
 from maglevsim.model.params import PLAUSIBLE
 from maglevsim.simulate import LagWarning
-from maglevsim.solver import System, choose_step, get_scheme, slots_needed
+from maglevsim.solver import System, budget, choose_step, get_scheme, slots_needed
 
 BASE = ms.presets.cai_chen
 

@@ -47,7 +47,7 @@ def test_at_speed_passive_preset():
 
 def test_ems_at_speed_is_the_monodromy():
     # the EMS preset at 40 m/s: the printed spectral radius is monodromy()'s of that case
-    from maglevsim.ems import control
+    from maglevsim.solver import ems as control
     from maglevsim.solver.monodromy import monodromy
 
     r = _run("--modes", "2", "--speed", "40", "--json")
@@ -93,7 +93,8 @@ def test_gain_speed_map_json_is_the_monodromy_of_each_point(tmp_path):
     # each cell is monodromy() of the preset with that gain at that speed (the same numbers)
     from dataclasses import replace
 
-    from maglevsim.ems import EmsSuspension, control
+    from maglevsim.ems import EmsSuspension
+    from maglevsim.solver import ems as control
     from maglevsim.solver.monodromy import monodromy
 
     png = tmp_path / "map.png"

@@ -381,7 +381,7 @@ def test_energy_balance_at_speed(slope):
     (aligned steps): the quadrature is split there, where its slope term jumps. With
     ``slope``, the guideway input r(x) = slope x (extension point 3: a rough guideway's path;
     a linear profile is interpolated exactly, r and r' agree to round-off)."""
-    from maglevsim.ems.control import guideway_rates
+    from maglevsim.solver.ems import guideway_rates
     from maglevsim.solver.model import profile_input
 
     case = _case(n_magnets=2)

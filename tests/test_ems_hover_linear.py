@@ -8,10 +8,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from maglevsim.ems import EmsSuspension, GapController, control
+from maglevsim.ems import EmsSuspension, GapController
 from maglevsim.ems import linear as L
 from maglevsim.ems.run import hover
 from maglevsim.model.ems_presets import ems_preset
+from maglevsim.solver import ems as control
 
 
 def _case(ctrl=None, **guideway):

@@ -145,7 +145,7 @@ def test_static_state_on_a_flexible_span_is_the_kernels_start():
     # guideway's own static series under the static loads (Guideway.static_deflection); the
     # state, currents and gap references are those the EMS kernel starts from
     # (ems.control.static_state). Tolerance 1e-10 relative (sums of the same series).
-    from maglevsim.ems import control
+    from maglevsim.solver import ems as control
     from maglevsim.solver import slots_needed
 
     p = ems_preset("ems-train", n_modes=6)

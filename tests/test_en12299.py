@@ -1,4 +1,4 @@
-"""EN 12299 mean comfort index N_MV and its weightings Wb, Wd (maglevsim.comfort_en12299).
+"""EN 12299 mean comfort index N_MV and its weightings Wb, Wd (maglevsim.comfort.en12299).
 
 References: the ISO 8041-1:2017 Annex B tables of Wb and Wd (factors and phases at the
 third-octave centres); an independent evaluation
@@ -16,7 +16,7 @@ import pytest
 from scipy import signal
 
 from maglevsim import comfort
-from maglevsim import comfort_en12299 as en
+from maglevsim.comfort import en12299 as en
 from maglevsim.errors import ParameterError
 
 FS = 400.0

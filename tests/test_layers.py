@@ -31,8 +31,6 @@ TOP = {"maglevsim.errors": "base", "maglevsim.files": "base", "maglevsim._compat
        "maglevsim": "facade", "maglevsim.__main__": "facade"}
 #: flat modules not yet in their folder -> the layer they belong to (LAYOUT.md)
 FLAT = {
-    "comfort": "comfort", "comfort_en12299": "comfort",
-    "budget": "solver",
     "steady_stability": "stability",
     "schema": "runs", "results": "runs", "simulate": "runs", "passage": "runs",
     "contact": "runs", "contact_passage": "runs", "rough": "runs",
@@ -58,8 +56,6 @@ KNOWN_UP: set[str] = {
     "maglevsim.plotting.paper -> maglevsim.reproduce",
     "maglevsim.plotting.rough -> maglevsim.runs.frequency",
     "maglevsim.plotting.study -> maglevsim.study",
-    # the monodromy (stability) builds the EMS kernel rows (which move to solver/)
-    "maglevsim.solver.monodromy -> maglevsim.ems.control",
 }
 
 

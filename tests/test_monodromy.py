@@ -93,9 +93,10 @@ def test_ems_uncoupled_multipliers_are_the_linear_eigenvalues_over_one_unit():
     # 1.6e-7 at EI x 1e4), RK4 at |lambda| dt <= 0.05 adds < 1e-8.
     from dataclasses import replace
 
-    from maglevsim.ems import EmsSuspension, control
+    from maglevsim.ems import EmsSuspension
     from maglevsim.ems import linear as L
     from maglevsim.model.ems_presets import ems_preset
+    from maglevsim.solver import ems as control
 
     p = ems_preset("ems-two-point", n_modes=3)
     ctrl = replace(p.controller, kd=30.0)
@@ -115,8 +116,9 @@ def test_ems_runaway_unit_is_unstable():
     # the equilibrium's entry state runs away: rho = inf, unstable (not an exception)
     from dataclasses import replace
 
-    from maglevsim.ems import EmsSuspension, control
+    from maglevsim.ems import EmsSuspension
     from maglevsim.model.ems_presets import ems_preset
+    from maglevsim.solver import ems as control
 
     p = ems_preset("ems-two-point", n_modes=3)
     case = replace(p.case(), ems=EmsSuspension(p.magnet, replace(p.controller, kp=2e4)))
@@ -133,9 +135,10 @@ def test_ems_spectral_radius_matches_the_decay_of_a_transit(kd, speed):
     # decaying rotation oscillates: measured 3 % and 2 %)
     from dataclasses import replace
 
-    from maglevsim.ems import EmsSuspension, control
+    from maglevsim.ems import EmsSuspension
     from maglevsim.ems.run import transit
     from maglevsim.model.ems_presets import ems_preset
+    from maglevsim.solver import ems as control
 
     p = ems_preset("ems-two-point", n_modes=3)
     case = replace(p.case(), ems=EmsSuspension(p.magnet, replace(p.controller, kd=kd)))

@@ -76,8 +76,9 @@ def test_ems_gain_x_speed_study_is_the_monodromy_of_each_point(tmp_path):
     from click.testing import CliRunner
 
     from maglevsim.cli import cli
-    from maglevsim.ems import EmsSuspension, control
+    from maglevsim.ems import EmsSuspension
     from maglevsim.model.ems_presets import ems_preset
+    from maglevsim.solver import ems as control
     from maglevsim.solver.monodromy import monodromy
 
     case_file = (Path(__file__).resolve().parents[1] / "src" / "maglevsim" / "data" / "cases"

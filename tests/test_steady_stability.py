@@ -145,8 +145,8 @@ def _ems_case(kp: float = 5500.0) -> ms.Case:
 
 @pytest.mark.parametrize("kp, verdict", [(5500.0, "stable"), (2000.0, "unstable")])
 def test_ems_transit_reports_the_monodromy_at_its_speed(kp, verdict):
-    from maglevsim.ems import control
     from maglevsim.ems.run import transit
+    from maglevsim.solver import ems as control
 
     case = _ems_case(kp)
     res = transit(case, 60.0, 2, stability=True)
@@ -192,7 +192,7 @@ def test_cli_ems_transit_prints_its_stability(tmp_path):
     res = CliRunner().invoke(cli, ["run", str(path), "--speed", "60", "--json", "--out",
                                    str(tmp_path / "o")])
     assert res.exit_code == 0, res.output
-    from maglevsim.ems import control
+    from maglevsim.solver import ems as control
 
     ref = monodromy(case, 60.0, dt=control.default_step(case)[0])
     assert json.loads(res.stdout)["stability"]["spectral_radius"] == ref.spectral_radius

@@ -28,6 +28,10 @@ _PATHS: dict[str, str | tuple[str, ...]] = {
     "roughness": "model.roughness", "roughness.spectra": "model.roughness.spectra",
     "roughness.profile": "model.roughness.profile", "roughness.frequency": "runs.frequency",
     "ems.magnet": "model.ems", "ems.presets": "model.ems_presets",
+    # comfort/: ride comfort of signals
+    "comfort_en12299": "comfort.en12299",
+    # solver/: how it is stepped
+    "budget": "solver.budget", "ems.control": "solver.ems",
 }
 
 #: old module path -> new module path(s)

@@ -391,5 +391,5 @@ def check_path(name: str, value: object, allowed: str) -> object:
 
 
 class BudgetExceeded(ParameterError):
-    """A run would exceed its budget of steps or memory (:mod:`maglevsim.budget`); raised
+    """A run would exceed its budget of steps or memory (:mod:`maglevsim.solver.budget`); raised
     before the run, naming the parameter that drives the cost."""

@@ -9,7 +9,7 @@ damper and the interface force acts on the guideway). The statistics leave out t
 ``settle`` metres of travel (the start transient from static equilibrium) and give, per car:
 the r.m.s. (mean removed) and max |a| of the car body's acceleration, ISO 2631-1 a_w (Wk,
 spectral) with its comfort band, Sperling's Wz (:mod:`maglevsim.comfort`) and EN 12299's
-N_MV (:mod:`maglevsim.comfort_en12299`) with its band.
+N_MV (:mod:`maglevsim.comfort.en12299`) with its band.
 
 The cost is estimated before the run (:func:`check_cost`: steps and memory against
 ``solver.max_steps`` / ``max_memory``), refusing with one line naming ``length``/``units``,
@@ -28,11 +28,12 @@ from typing import Any
 
 import numpy as np
 
-from . import budget, comfort
+from . import comfort
 from .errors import BudgetExceeded, ParameterError, check_callable, check_positive
 from .model.case import Case
 from .model.irregularity import Irregularity, _step_of, profile_of, record_every, run_length
 from .simulate import LagWarning, check_case, resolve_speed
+from .solver import budget
 
 __all__ = ["RoughResult", "simulate_rough", "ride_statistics", "check_cost", "STATISTICS",
            "rigid_case"]
@@ -57,9 +58,9 @@ def rigid_case(case: Case) -> Case:
 def _n_mv(acc: np.ndarray, fs: float, settle_time: float) -> tuple[float, str]:
     """EN 12299 N_MV, vertical only (a lower bound of the full index: the lateral and
     longitudinal terms are not modelled), and its band
-    (:func:`maglevsim.comfort_en12299.mean_comfort`: Wb weighting applied to the whole record,
+    (:func:`maglevsim.comfort.en12299.mean_comfort`: Wb weighting applied to the whole record,
     the first ``settle_time`` s of the weighted signal dropped, 5-s windows, 95th percentile)."""
-    from . import comfort_en12299 as en
+    from .comfort import en12299 as en
 
     try:
         ci = en.mean_comfort(acc, fs, discard=settle_time)
@@ -292,7 +293,7 @@ def check_cost(case: Case, step, speed: float, n_units: int, every: int, profile
     return the memory estimate, bytes.
 
     Steps: ``n_units x steps_per_unit``. Memory: the recycled history buffer and set-up of
-    :func:`maglevsim.budget.estimate`, the kept vehicle histories of the whole run
+    :func:`maglevsim.solver.budget.estimate`, the kept vehicle histories of the whole run
     (``(3 n_dof + 2 n_magnets)`` floats per recorded sample, and the Result's copy) and the
     profile: 24 floats per point (generation: the FFT of up to 2 n points, its complex
     lines, normal draws, r and r'; then x, r, r' in the kernel's input and the result).

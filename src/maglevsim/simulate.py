@@ -7,20 +7,19 @@ from collections.abc import Callable
 
 import numpy as np
 
-from . import budget
 from .errors import ParameterError, check_callable, check_instance, check_positive
 from .model import plausibility
 from .model.case import Case
 from .model.params import PLAUSIBLE, check_plausible
 from .results import Result, SolverInfo, run_message
-from .solver import System, choose_step, get_scheme, run_steady, slots_needed
+from .solver import System, budget, choose_step, get_scheme, run_steady, slots_needed
 
 __all__ = ["simulate", "resolve_speed", "check_case", "LagWarning"]
 
 
 class LagWarning(UserWarning):
     """A one-pass partitioned scheme is used where its one-step lag is not small
-    (:func:`maglevsim.budget.lag_warning`)."""
+    (:func:`maglevsim.solver.budget.lag_warning`)."""
 
 
 def check_case(case: object) -> Case:

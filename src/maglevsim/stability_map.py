@@ -44,7 +44,7 @@ def point_stability(case, coupling: str, speed: float) -> dict[str, float]:
 
     dt = None
     if getattr(case, "ems", None) is not None:
-        from .ems import control
+        from .solver import ems as control
 
         dt = control.default_step(case)[0] if case.solver.dt is None else case.solver.dt
     size = UnitMap(case, speed, coupling, dt=dt).size

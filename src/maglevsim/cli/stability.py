@@ -139,7 +139,7 @@ def stability_command(preset: str, rigid: bool, x_front: float | None, kp: float
     if speed is not None:  # the periodic steady state of the EMS train at speed
         from dataclasses import replace as _replace
 
-        from ..ems import control
+        from ..solver import ems as control
 
         case = _replace(p.case(), ems=_replace(p.ems, controller=ctrl))
         _monodromy_report(preset, case, speed, as_json, control.default_step(case)[0])

@@ -23,7 +23,7 @@ the loaded units, ``P`` the rows of the magnet DOFs, ``Phi`` the mode shapes at 
 
 The state is ``z = [y, y', q, q', i, controller states]`` (:attr:`LinearSystem.labels`).
 The equilibrium is the kernel's start (:func:`static_state`, as
-:func:`maglevsim.ems.control.static_state`): each magnet carries its static load
+:func:`maglevsim.solver.ems.static_state`): each magnet carries its static load
 ``-Vehicle.static_magnet_forces()``, the guideway is deflected by them, every gap is delta0
 (through ``delta_ref``) and i0 carries the load (``EmsMagnet.equilibrium_current``). The state
 matrix ``A = df/dz`` is written out analytically (:func:`linearise`) and checked against
@@ -175,7 +175,7 @@ def _parts(vehicle: Vehicle, magnet, controller, guideway: Guideway | None,
 def static_state(parts: _Parts) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The static equilibrium the EMS runs start from: ``(y, q, F, gap_ref)``.
 
-    As :func:`maglevsim.ems.control.static_state` (the kernel's start): the vehicle at
+    As :func:`maglevsim.solver.ems.static_state` (the kernel's start): the vehicle at
     ``Vehicle.static_equilibrium()``, each magnet carrying ``F = -static_magnet_forces()``
     (N, up on the magnet; the vehicle's internal statics depend only on these forces, L3 at
     rest), the units deflected by them (``q = -Omega^-2 Phi^T F / (m L)``, L4 at rest) and the

@@ -97,7 +97,7 @@ def rough_transit(case: Case, speed: float | None = None, *, speed_ratio: float 
     speed, speed_ratio : float, optional
         m/s or v / v_c (exactly one).
     dt : float, optional
-        Step, s (default :func:`maglevsim.ems.control.default_step`; shortened to a whole
+        Step, s (default :func:`maglevsim.solver.ems.default_step`; shortened to a whole
         number of steps per unit).
     gap_error : float
         Initial gap error of every magnet, m.

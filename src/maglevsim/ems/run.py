@@ -2,7 +2,7 @@
 
 Both step the scalar RK4 core (``solver/rk4.py``; the vector kernel runs the passive model
 only) with the EMS extension points (``solver/hooks.py``, kind 2) from the exact static
-equilibrium (:func:`maglevsim.ems.control.static_state`), in chunks; after each chunk the
+equilibrium (:func:`maglevsim.solver.ems.static_state`), in chunks; after each chunk the
 recorded gaps are checked against ``gap_min`` / ``gap_max``, and the run ends at the first step
 beyond either (status ``"contact"`` / ``"loss_of_levitation"``, with its time and magnet; the
 histories end at that step, so a result never holds a NaN). A coil's current demand reaching
@@ -23,7 +23,7 @@ import numpy as np
 from ..errors import ParameterError, check_instance, check_int, check_positive, check_range
 from ..model.case import Case
 from ..model.params import Param, check_fields
-from . import control
+from ..solver import ems as control
 from .result import EmsResult
 
 __all__ = ["hover", "transit", "EmsRun", "RUN"]
@@ -103,7 +103,7 @@ def hover(case: Case, x_front: float, duration: float, *, dt: float | None = Non
     duration : float
         s.
     dt : float, optional
-        RK4 step, s (default :func:`maglevsim.ems.control.default_step`; ``case.solver.dt``
+        RK4 step, s (default :func:`maglevsim.solver.ems.default_step`; ``case.solver.dt``
         if set).
     gap_error : float
         Initial gap error, m: every magnet starts this much below its equilibrium (the gap
@@ -324,7 +324,8 @@ def _drive(case: Case, x_front: float, speed: float, n_total: int, dt: float,
 def _check_budget(case: Case, n_total: int, every: int, chunk: int, nv: int, n_modal: int,
                   nmag: int, speed: float) -> None:
     """Refuse a run beyond ``solver.max_steps`` or whose kept histories (and one chunk's
-    buffers) exceed ``solver.max_memory`` (:mod:`maglevsim.budget`'s budgets), before it runs."""
+    buffers) exceed ``solver.max_memory`` (:mod:`maglevsim.solver.budget`'s budgets), before it
+    runs."""
     from ..errors import BudgetExceeded
     from ..solver.model import EMS_STATES
 

@@ -54,11 +54,11 @@ class SolverSettings:
         use every step. Default 1 (every step).
     max_steps : int
         Budget of RK4 steps, steps per unit x ``max_units``; a run that would exceed it is
-        refused before it starts (:mod:`maglevsim.budget`), naming what drives the cost.
+        refused before it starts (:mod:`maglevsim.solver.budget`), naming what drives the cost.
         Default 1e9.
     max_memory : float
         Budget of memory, bytes, for the set-up and the recorded histories (estimated before
-        the run, :mod:`maglevsim.budget`). Default 2e9 (2 GB).
+        the run, :mod:`maglevsim.solver.budget`). Default 2e9 (2 GB).
     support_record : {"leaving", "entering"}
         What the histories hold at a step start where a magnet is exactly on a support (a unit
         boundary): the interface force, guideway input ``u`` and accelerations on the span the

@@ -1,6 +1,6 @@
 """The EMS electromagnet and its gap controller: plain frozen data with their checks.
 
-Shared by the time-domain kernel (:mod:`maglevsim.ems.control`, ``solver/hooks.py``) and the
+Shared by the time-domain kernel (:mod:`maglevsim.solver.ems`, ``solver/hooks.py``) and the
 linear stability analysis: both code against :class:`EmsMagnet`, :class:`GapController` and
 :class:`EmsSuspension` exactly as written here.
 

@@ -328,7 +328,7 @@ class Plausible:
 #: that is a choice of ours rather than a physical limit. Costs that depend on several
 #: parameters at once (a tiny step from a stiff suspension, an EI typed 1000x too small, too
 #: many modes, cars x magnets) are bounded by the run's budget instead
-#: (:mod:`maglevsim.budget`, ``max_steps`` / ``max_memory``), which names the parameter.
+#: (:mod:`maglevsim.solver.budget`, ``max_steps`` / ``max_memory``), which names the parameter.
 PLAUSIBLE: dict[str, Plausible] = {
     "speed": Plausible(
         0.1, 1000.0, "m/s",

@@ -155,7 +155,7 @@ def carbody_rms(vehicle, spec: Spectrum, speed, band=None, dof=None, *, weightin
     ----------
     weighting : {None, "Wk", "Wb", "Wd"}
         A frequency weighting: ISO 2631-1 Wk (:func:`maglevsim.comfort.wk_response`, gives
-        a_w) or EN 12299 Wb / Wd (:mod:`maglevsim.comfort_en12299`). Imports scipy.
+        a_w) or EN 12299 Wb / Wd (:mod:`maglevsim.comfort.en12299`). Imports scipy.
     """
     veh = _vehicle(vehicle)
     band = default_band(veh, speed) if band is None else band
@@ -171,7 +171,7 @@ def carbody_rms(vehicle, spec: Spectrum, speed, band=None, dof=None, *, weightin
 
             s = s * np.abs(wk_response(f)) ** 2
         elif weighting in ("Wb", "Wd"):
-            from ..comfort_en12299 import weighting_response
+            from ..comfort.en12299 import weighting_response
 
             s = s * np.abs(weighting_response(weighting, f)) ** 2
         else:

@@ -404,7 +404,7 @@ def gap_integral(vehicle) -> ExtraStates:
 def ems_containers(params: np.ndarray) -> tuple[Interface, ExtraStates]:
     """Extension points 2 and 1 of EMS magnets (:data:`INTERFACE_EMS`, :data:`EXTRA_EMS`)
     from their parameter rows ``params`` (nmag, 16): the columns of
-    ``maglevsim.ems.control.EMS_PARAMS`` (built by ``ems.control.ems_params``)."""
+    ``maglevsim.solver.ems.EMS_PARAMS`` (built by ``ems.control.ems_params``)."""
     p = _f(params)
     if p.ndim != 2 or p.shape[1] != 16:
         raise ValueError("ems_containers: params must have shape (n_magnets, 16)")

@@ -164,7 +164,7 @@ def _ems_extensions(case: Case, n_slots: int):
     ``delta0 + y_p``), its extra states at rest, and the indices of those that feed back:
     the current ("pd"), and the gap integral and filtered rate too ("pid"); the energies
     and limit timers only accumulate."""
-    from ..ems import control
+    from . import ems as control
     from .model import EMS_STATES, ems_containers, no_extensions
 
     veh, gw = case.vehicle, case.guideway

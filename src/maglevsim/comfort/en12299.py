@@ -50,8 +50,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .comfort import _as_signal, _sections_sos
-from .errors import ParameterError, brief, check_choice, check_nonnegative, check_positive
+from ..errors import ParameterError, brief, check_choice, check_nonnegative, check_positive
+from .measures import _sections_sos
+from .spectra import _as_signal
 
 __all__ = ["WB_PARAMETERS", "WD_PARAMETERS", "WEIGHTINGS", "NMV_BANDS", "weighting_response",
            "weighting_magnitude", "weighting_filter", "weighted", "window_rms", "p95",

@@ -31,10 +31,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import BudgetExceeded
-from .solver.steady import piece_steps
-from .solver.system import MAX_TABLE_ROWS, slots_needed, units_behind
-from .solver.timestep import SCAN_POSITIONS, StepChoice
+from ..errors import BudgetExceeded
+from .steady import piece_steps
+from .system import MAX_TABLE_ROWS, slots_needed, units_behind
+from .timestep import SCAN_POSITIONS, StepChoice
 
 __all__ = ["Estimate", "estimate", "check_setup", "check_run", "units_required",
            "lag_warning", "DECAY_MAX_PERIODS", "GB"]

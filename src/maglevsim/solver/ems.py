@@ -112,7 +112,7 @@ def static_state(case: Case, x_front: float, n_slots: int):
     u = np.array([q[slot[m]] @ phi[m] if slot[m] >= 0 else 0.0 for m in range(x.size)])
     gap_ref = _ems(case).magnet.nominal_gap - u + y[veh.magnet_dof]  # Eq. (G1): delta = delta0
     params = ems_params(case, gap_ref)
-    from ..solver.model import EMS_STATES
+    from .model import EMS_STATES
 
     e = np.zeros((x.size, len(EMS_STATES)))
     e[:, 0] = params[:, 3]
@@ -130,7 +130,7 @@ def default_step(case: Case) -> tuple[float, str]:
     (``k_F = 2 F / i0`` the current gain). RK4 is stable far below these (|lambda| dt <= 2.6 on
     the left half-plane).
     """
-    from ..solver.timestep import STEPS_PER_MODE_PERIOD, VEHICLE_LAMBDA_DT
+    from .timestep import STEPS_PER_MODE_PERIOD, VEHICLE_LAMBDA_DT
 
     ems = _ems(case)
     mag, ctl = ems.magnet, ems.controller
@@ -195,8 +195,8 @@ def outputs(params: np.ndarray, mag_dof: np.ndarray, y: np.ndarray, yd: np.ndarr
             u: np.ndarray, ud: np.ndarray, e: np.ndarray) -> np.ndarray:
     """Gap, gap rate, current, voltage, force (n, nmag, 5) with the kernel's formulas
     (``hooks.ems_outputs``); inputs with the step first."""
-    from ..solver.hooks import ems_outputs
-    from ..solver.model import EMS_STATES
+    from .hooks import ems_outputs
+    from .model import EMS_STATES
 
     f = np.ascontiguousarray
     out = np.empty((y.shape[0], mag_dof.size, 5))
