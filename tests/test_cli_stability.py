@@ -7,8 +7,8 @@ import json
 from click.testing import CliRunner
 
 from maglevsim.cli import cli
-from maglevsim.ems import linear
 from maglevsim.model.ems_presets import ems_preset
+from maglevsim.stability import ems as linear
 
 
 def _run(*args):
@@ -48,7 +48,7 @@ def test_at_speed_passive_preset():
 def test_ems_at_speed_is_the_monodromy():
     # the EMS preset at 40 m/s: the printed spectral radius is monodromy()'s of that case
     from maglevsim.solver import ems as control
-    from maglevsim.solver.monodromy import monodromy
+    from maglevsim.stability.monodromy import monodromy
 
     r = _run("--modes", "2", "--speed", "40", "--json")
     assert r.exit_code == 0, r.output
@@ -95,7 +95,7 @@ def test_gain_speed_map_json_is_the_monodromy_of_each_point(tmp_path):
 
     from maglevsim.ems import EmsSuspension
     from maglevsim.solver import ems as control
-    from maglevsim.solver.monodromy import monodromy
+    from maglevsim.stability.monodromy import monodromy
 
     png = tmp_path / "map.png"
     r = _run("--modes", "2", "--map-speeds", "40:80:2", "--locus-range", "4000:16000:2",

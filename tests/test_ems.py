@@ -25,10 +25,10 @@ from scipy.integrate import simpson, solve_ivp
 
 import maglevsim as ms
 from maglevsim.ems import EmsMagnet, EmsSuspension, GapController
-from maglevsim.ems.growth import fit_growth
 from maglevsim.ems.run import hover, transit
 from maglevsim.errors import ParameterError
 from maglevsim.model.vehicle import GRAVITY
+from maglevsim.stability.growth import fit_growth
 
 # the numbers: Li et al. 2015 (magnet, gains), Wang et al. 2026 (masses, spring,
 # beam); the test only needs a plausible magnet, the presets carry the sources

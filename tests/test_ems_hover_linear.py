@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from maglevsim.ems import EmsSuspension, GapController
-from maglevsim.ems import linear as L
 from maglevsim.ems.run import hover
 from maglevsim.model.ems_presets import ems_preset
 from maglevsim.solver import ems as control
+from maglevsim.stability import ems as L
 
 
 def _case(ctrl=None, **guideway):

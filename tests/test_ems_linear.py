@@ -1,4 +1,4 @@
-"""The linear EMS analysis (maglevsim.ems.linear) against independent references."""
+"""The linear EMS analysis (maglevsim.stability.ems) against independent references."""
 
 from __future__ import annotations
 
@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from maglevsim.ems import EmsMagnet, GapController
-from maglevsim.ems import linear as L
 from maglevsim.errors import ParameterError
 from maglevsim.model.ems_presets import EMS_PRESETS, STATUSES, ems_preset, preset_data
 from maglevsim.model.guideway import Guideway
 from maglevsim.model.vehicle import GRAVITY, Vehicle
+from maglevsim.stability import ems as L
 
 MAGNET = EmsMagnet(270, 0.115, 0.010, 0.001, 0.025, 1.0, 60.0, 1e4)
 PD = GapController("pd", kp=5500.0, kd=50.0, current_gain=65.0)

@@ -31,12 +31,13 @@ from click.testing import CliRunner
 
 import maglevsim as ms
 from maglevsim import config
-from maglevsim.ems import EmsMagnet, EmsSuspension, GapController, linear
-from maglevsim.ems.response import harmonic_response, input_matrices
+from maglevsim.ems import EmsMagnet, EmsSuspension, GapController
 from maglevsim.ems.rough import STATISTICS, rough_transit
 from maglevsim.ems.run import transit
 from maglevsim.errors import ParameterError
 from maglevsim.model.irregularity import Irregularity
+from maglevsim.stability import ems as linear
+from maglevsim.stability.ems_response import harmonic_response, input_matrices
 
 MAGNET = dict(turns=270, pole_area=0.115, nominal_gap=0.010, gap_min=0.001, gap_max=0.025,
               resistance=1.0, current_max=60.0, voltage_max=300.0)

@@ -31,7 +31,6 @@ TOP = {"maglevsim.errors": "base", "maglevsim.files": "base", "maglevsim._compat
        "maglevsim": "facade", "maglevsim.__main__": "facade"}
 #: flat modules not yet in their folder -> the layer they belong to (LAYOUT.md)
 FLAT = {
-    "steady_stability": "stability",
     "schema": "runs", "results": "runs", "simulate": "runs", "passage": "runs",
     "contact": "runs", "contact_passage": "runs", "rough": "runs",
     "config": "config", "config_ems": "config", "config_irregularity": "config",

@@ -1,4 +1,4 @@
-"""The monodromy of the unit-to-unit map (maglevsim.solver.monodromy)."""
+"""The monodromy of the unit-to-unit map (maglevsim.stability.monodromy)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 
 import maglevsim as ms
 from maglevsim.errors import ParameterError
-from maglevsim.solver.monodromy import UnitMap, monodromy
+from maglevsim.stability.monodromy import UnitMap, monodromy
 
 SPEED = 50.0  # m/s: 0.5 s per 25 m unit, the car body's mode decays by ~9 % per unit
 
@@ -94,9 +94,9 @@ def test_ems_uncoupled_multipliers_are_the_linear_eigenvalues_over_one_unit():
     from dataclasses import replace
 
     from maglevsim.ems import EmsSuspension
-    from maglevsim.ems import linear as L
     from maglevsim.model.ems_presets import ems_preset
     from maglevsim.solver import ems as control
+    from maglevsim.stability import ems as L
 
     p = ems_preset("ems-two-point", n_modes=3)
     ctrl = replace(p.controller, kd=30.0)

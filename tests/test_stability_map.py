@@ -25,7 +25,7 @@ speed = [40.0, 80.0]
 def test_study_stability_is_the_monodromy_of_each_point(tmp_path):
     # every point's spectral radius is monodromy() of its own case and speed (the same
     # computation, so equal to the bit), stable iff < 1, and the margin -ln(rho)/T_u
-    from maglevsim.solver.monodromy import monodromy
+    from maglevsim.stability.monodromy import monodromy
 
     spec = study.parse(tomllib.loads(STUDY), text=STUDY)
     assert spec.stability
@@ -79,7 +79,7 @@ def test_ems_gain_x_speed_study_is_the_monodromy_of_each_point(tmp_path):
     from maglevsim.ems import EmsSuspension
     from maglevsim.model.ems_presets import ems_preset
     from maglevsim.solver import ems as control
-    from maglevsim.solver.monodromy import monodromy
+    from maglevsim.stability.monodromy import monodromy
 
     case_file = (Path(__file__).resolve().parents[1] / "src" / "maglevsim" / "data" / "cases"
                  / "ems-two-point.toml")

@@ -3,11 +3,11 @@ transit (issue 13: "report it with every steady-state result").
 
 References:
 
-* the number: :func:`maglevsim.solver.monodromy.monodromy` called here on the same case,
+* the number: :func:`maglevsim.stability.monodromy.monodromy` called here on the same case,
   speed, coupling and step argument: the same numbers, exactly (the monodromy itself is
   checked against Floquet's exp(lambda T_u), the steady iteration's decay and the EMS
   transit in ``tests/test_monodromy.py``);
-* the verdict rule (:func:`maglevsim.steady_stability.verdict_of`): its band
+* the verdict rule (:func:`maglevsim.stability.periodic.verdict_of`): its band
   ``|rho - 1| <= MARGINAL_TOL`` on both sides, and an undamped vehicle (no primary or secondary
   damping) whose Floquet multipliers lie on the unit circle (|exp(i w T)| = 1): marginal;
 * the band's justification: the two methods (difference columns, ARPACK) agree on the same
@@ -29,8 +29,8 @@ from click.testing import CliRunner
 import maglevsim as ms
 from maglevsim import config, io, schema
 from maglevsim.errors import ParameterError
-from maglevsim.solver.monodromy import monodromy
-from maglevsim.steady_stability import (
+from maglevsim.stability.monodromy import monodromy
+from maglevsim.stability.periodic import (
     MARGINAL_TOL,
     PeriodicStability,
     periodic_stability,
@@ -72,7 +72,7 @@ def test_result_carries_the_monodromy_of_its_speed(tmp_path):
 
 
 def test_auto_computes_within_its_bound_and_says_why_not_beyond(monkeypatch):
-    from maglevsim import steady_stability as ss
+    from maglevsim.stability import periodic as ss
 
     case = _small()
     v = 0.3 * case.guideway.critical_speed

@@ -32,6 +32,10 @@ _PATHS: dict[str, str | tuple[str, ...]] = {
     "comfort_en12299": "comfort.en12299",
     # solver/: how it is stepped
     "budget": "solver.budget", "ems.control": "solver.ems",
+    # stability/: of periodic states and of EMS levitation
+    "solver.monodromy": "stability.monodromy", "solver.floquet": "stability.floquet",
+    "steady_stability": "stability.periodic", "ems.linear": "stability.ems",
+    "ems.growth": "stability.growth", "ems.response": "stability.ems_response",
 }
 
 #: old module path -> new module path(s)

@@ -394,7 +394,7 @@ def _decode_stability(ds: xr.Dataset):
     """The stability of a result file (``None`` if it has none: written before it existed)."""
     if "stability_verdict" not in ds.attrs:
         return None
-    from .steady_stability import PeriodicStability
+    from .stability.periodic import PeriodicStability
 
     for f in schema.STABILITY_FIELDS:
         _check_attr(f, ds.attrs)

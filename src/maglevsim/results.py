@@ -17,7 +17,7 @@ from .model.case import Case
 from .model.vehicle import GRAVITY
 
 if TYPE_CHECKING:
-    from .steady_stability import PeriodicStability
+    from .stability.periodic import PeriodicStability
 
 __all__ = ["Result", "SolverInfo", "run_message"]
 
@@ -181,7 +181,7 @@ class Result:
         y_m = W L^3 / (48 EI) with W the whole vehicle's weight, m.
     solver : SolverInfo
         The step, the cost counters and how the run ended.
-    stability : maglevsim.steady_stability.PeriodicStability or None
+    stability : maglevsim.stability.periodic.PeriodicStability or None
         The stability of the periodic steady state (spectral radius of the unit-to-unit map,
         verdict, rate), or "not computed" and why (``simulate(stability=...)``); ``None``
         for a result file written before it existed.
@@ -350,7 +350,7 @@ class Result:
         floats (JSON writes them as ``"0.5"``). The keys of :data:`maglevsim.schema.JSON_ALIASES`
         (``max_car_accel``, ...) are kept next to their current names for the tools that read
         the JSON. ``"stability"``: :meth:`PeriodicStability.summary
-        <maglevsim.steady_stability.PeriodicStability.summary>` of :attr:`stability` (absent
+        <maglevsim.stability.periodic.PeriodicStability.summary>` of :attr:`stability` (absent
         for a result read from a file written before it existed).
         """
         car = self.car_acceleration

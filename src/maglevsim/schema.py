@@ -299,7 +299,7 @@ ROUGH_STATISTICS: tuple[Field, ...] = (
 
 
 # ---------------------------------------------------------------------------------- stability
-#: :class:`maglevsim.steady_stability.PeriodicStability` with a result (``Result.stability``,
+#: :class:`maglevsim.stability.periodic.PeriodicStability` with a result (``Result.stability``,
 #: ``EmsResult.stability``): netCDF attributes ``stability_<name>``, written when the result
 #: has it (files written before it existed have none: ``stability`` is then ``None``)
 STABILITY_FIELDS: tuple[Field, ...] = (

@@ -99,9 +99,9 @@ def simulate(case: Case, speed: float | None = None, *, speed_ratio: float | Non
         Called after each unit as ``progress(units_done, max_units, change)``.
     stability : {False, True, "auto"}
         Also compute the stability of the periodic steady state (:attr:`Result.stability`:
-        the spectral radius of the unit-to-unit map, :mod:`maglevsim.steady_stability`) when
+        the spectral radius of the unit-to-unit map, :mod:`maglevsim.stability.periodic`) when
         the steady state was found: ``True`` always, ``"auto"`` unless its estimated cost
-        exceeds :data:`~maglevsim.steady_stability.AUTO_MAX_UNIT_PERIODS` unit periods,
+        exceeds :data:`~maglevsim.stability.periodic.AUTO_MAX_UNIT_PERIODS` unit periods,
         ``False`` (default: ``simulate`` is the inner loop of sweeps, studies and the
         reproduction, whose cost must not change) not; the field then says "not computed"
         and why. ``maglevsim run`` computes it unless ``--no-stability``.
@@ -138,7 +138,7 @@ def simulate(case: Case, speed: float | None = None, *, speed_ratio: float | Non
     scheme = get_scheme(coupling)
     check_callable("progress", progress, "a function progress(units_done, max_units, change), "
                    "or None")
-    from .steady_stability import check_mode, not_computed, periodic_stability
+    from .stability.periodic import check_mode, not_computed, periodic_stability
 
     check_mode(stability)
     settings = case.solver

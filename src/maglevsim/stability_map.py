@@ -2,8 +2,8 @@
 
 A study file with ``stability = true`` (:mod:`maglevsim.study`) gets, per point, the
 spectral radius ``rho`` of the unit-to-unit map at the point's speed
-(:func:`maglevsim.solver.monodromy.monodromy`), whether the periodic steady state is stable
-(``rho < 1 - 1e-6``: :func:`maglevsim.solver.floquet.verdict_of`, the rule of
+(:func:`maglevsim.stability.monodromy.monodromy`), whether the periodic steady state is stable
+(``rho < 1 - 1e-6``: :func:`maglevsim.stability.floquet.verdict_of`, the rule of
 ``maglevsim run`` and ``maglevsim stability --speed`` too) and its margin ``-ln(rho) / T_u``
 (1/s: the decay rate of the slowest perturbation; negative: its growth). Over a grid of a
 gain (or a span frequency) and the speed this is a stability map
@@ -25,22 +25,22 @@ __all__ = ["STABILITY_FIELDS", "point_stability", "add_stability", "gain_speed_m
 STABILITY_FIELDS = (
     ("spectral_radius", "1", "spectral radius of the unit-to-unit map (rho < 1: stable)"),
     ("stable", "1", "1 if the periodic steady state is stable (rho < 1 - 1e-6: "
-     "maglevsim.solver.floquet.verdict_of), else 0"),
+     "maglevsim.stability.floquet.verdict_of), else 0"),
     ("stability_margin", "1/s", "-ln(rho) / T_u: decay rate of the slowest perturbation "
      "(negative: growth rate)"),
 )
 
 #: entry states up to this size get every multiplier (difference columns); above, ARPACK's
 #: 6 largest (a judgement of cost: 2 n + 1 unit periods against a few tens); the one number
-#: is :data:`maglevsim.steady_stability.COLUMNS_UP_TO` (a Result's stability chooses alike)
-from .solver.floquet import verdict_of  # noqa: E402
-from .steady_stability import COLUMNS_UP_TO  # noqa: E402
+#: is :data:`maglevsim.stability.periodic.COLUMNS_UP_TO` (a Result's stability chooses alike)
+from .stability.floquet import verdict_of  # noqa: E402
+from .stability.periodic import COLUMNS_UP_TO  # noqa: E402
 
 
 def point_stability(case, coupling: str, speed: float) -> dict[str, float]:
     """``spectral_radius``, ``stable`` (1/0), ``stability_margin`` (1/s) and
     ``steady_state`` (1/0: the periodic steady state was found) of one point."""
-    from .solver.monodromy import UnitMap, monodromy
+    from .stability.monodromy import UnitMap, monodromy
 
     dt = None
     if getattr(case, "ems", None) is not None:
@@ -88,13 +88,13 @@ def gain_speed_map(preset, gain: str, values, speeds, coupling: str = "coupled")
     dict
         ``spectral_radius``, ``stability_margin`` (1/s), ``stable`` over (gain, speed),
         and ``margin_at_rest`` (1/s, the linear analysis standing on the span at the preset's
-        position, :mod:`maglevsim.ems.linear`) over the gain.
+        position, :mod:`maglevsim.stability.ems`) over the gain.
     """
     from dataclasses import replace
 
     from .ems import EmsSuspension
-    from .ems import linear as L
     from .errors import check_choice, check_numbers
+    from .stability import ems as L
 
     check_choice("gain", gain, L.GAINS)
     vals = check_numbers("values", values, 0.0, lo_open=True,

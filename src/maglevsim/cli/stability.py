@@ -1,11 +1,11 @@
 """``maglevsim stability``: linear stability of EMS levitation, or of the periodic steady state.
 
 At rest (default): the state matrix of an EMS preset about its static equilibrium
-(:mod:`maglevsim.ems.linear`) on a rigid guideway (``--rigid``) or standing on the flexible
+(:mod:`maglevsim.stability.ems`) on a rigid guideway (``--rigid``) or standing on the flexible
 guideway with its front magnet at ``--x-front``; the eigenvalues table, the verdict and margin,
 the dominant mode's frequency, damping and shape; ``--plot FILE`` the eigenvalues and a root
 locus over ``--locus-gain``. At speed (``--speed``): the spectral radius of the unit-to-unit
-map (:mod:`maglevsim.solver.monodromy`) of the EMS preset or of a passive Cai-Chen preset;
+map (:mod:`maglevsim.stability.monodromy`) of the EMS preset or of a passive Cai-Chen preset;
 ``--map-speeds``: a gain x speed map of it.
 """
 
@@ -101,8 +101,8 @@ def stability_command(preset: str, rigid: bool, x_front: float | None, kp: float
                                  "stability is that of the periodic steady state)")
         _at_speed(preset, speed, n_cars, n_magnets, n_modes, as_json)
         return
-    from ..ems import linear
     from ..model.ems_presets import ems_preset
+    from ..stability import ems as linear
 
     own = {"ems-two-point": {"current_gain": "--current-gain"},
            "ems-train": {"n_cars": "--cars", "n_magnets": "--magnets", "gains": "--gains",
@@ -220,8 +220,8 @@ def _at_speed(preset: str, speed: float, n_cars: int | None, n_magnets: int | No
 def _monodromy_report(preset: str, case, speed: float, as_json: bool,
                       dt: float | None) -> None:
     from ..errors import check_positive
-    from ..solver.monodromy import UnitMap, monodromy
-    from ..steady_stability import COLUMNS_UP_TO  # the same choice as run and studies
+    from ..stability.monodromy import UnitMap, monodromy
+    from ..stability.periodic import COLUMNS_UP_TO  # the same choice as run and studies
 
     check_positive("--speed", speed)
     compile_notice()

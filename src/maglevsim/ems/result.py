@@ -64,7 +64,7 @@ class EmsResult:
         ``ems.control.EMS_PARAMS``); ``"states"``: the extra states at the recorded steps
         (n, n_magnets, 7, ``solver.model.EMS_STATES``: current, gap-error integral, filtered
         rate, energies, times at the limits); not in the netCDF file.
-    stability : maglevsim.steady_stability.PeriodicStability or None
+    stability : maglevsim.stability.periodic.PeriodicStability or None
         At speed: the stability of the periodic steady state at this speed (spectral radius
         of the unit-to-unit map; ``transit(stability=...)``); ``None`` when hovering.
     """

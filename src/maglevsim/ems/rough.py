@@ -121,7 +121,7 @@ def rough_transit(case: Case, speed: float | None = None, *, speed_ratio: float 
     from ..rough import rigid_case
     from ..simulate import resolve_speed
     from ..solver.model import profile_input
-    from ..steady_stability import not_computed
+    from ..stability.periodic import not_computed
     from .run import _check, _drive, _flag, _step
 
     case = _check(case)

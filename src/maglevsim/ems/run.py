@@ -149,11 +149,11 @@ def transit(case: Case, speed: float, n_units: int = 3, *, dt: float | None = No
     driver. The step is shortened to a whole number of steps per unit. ``stability``
     (False, True or "auto", :func:`maglevsim.simulate`'s) adds the stability of the periodic
     steady state at ``speed`` (:attr:`EmsResult.stability`: the spectral radius of the EMS
-    unit-to-unit map, :mod:`maglevsim.steady_stability`; the run itself does not reach it:
+    unit-to-unit map, :mod:`maglevsim.stability.periodic`; the run itself does not reach it:
     the map's fixed point is found by Newton's method); a rough guideway
     (``guideway_input``) has none. The other arguments are :func:`hover`'s.
     """
-    from ..steady_stability import check_mode, not_computed, periodic_stability
+    from ..stability.periodic import check_mode, not_computed, periodic_stability
 
     case = _check(case)
     v = check_positive("speed", speed)

@@ -1,4 +1,4 @@
-"""Plots of the EMS stability analysis (:mod:`maglevsim.ems.linear`): eigenvalues in the
+"""Plots of the EMS stability analysis (:mod:`maglevsim.stability.ems`): eigenvalues in the
 complex plane and a root locus over a controller gain. Every function takes ``ax=`` and
 returns it, and never calls ``plt.show()``.
 """
@@ -21,7 +21,7 @@ def _axes(ax):
 
 def plot_eigenvalues(stability, ax=None, label: str | None = None, **kwargs):
     """The eigenvalues (Re in 1/s, Im / 2 pi in Hz) with the imaginary axis marked; the
-    dominant one circled. ``stability``: a :class:`maglevsim.ems.linear.Stability`."""
+    dominant one circled. ``stability``: a :class:`maglevsim.stability.ems.Stability`."""
     ax = _axes(ax)
     lam = np.asarray(stability.eigenvalues)
     ax.plot(lam.real, lam.imag / (2 * np.pi), linestyle="none",
@@ -42,7 +42,7 @@ def plot_root_locus(gains: Sequence[float], eigenvalues: np.ndarray, gain: str, 
                     units: str = "", xlim: tuple[float, float] | None = None):
     """The root locus: the eigenvalues of every gain value, coloured by the gain.
 
-    ``eigenvalues``: (n_gains, n_states) complex (:func:`maglevsim.ems.linear.root_locus`).
+    ``eigenvalues``: (n_gains, n_states) complex (:func:`maglevsim.stability.ems.root_locus`).
     """
     ax = _axes(ax)
     g = np.repeat(np.asarray(gains, dtype=float), eigenvalues.shape[1])

@@ -38,11 +38,11 @@ import numpy as np
 
 from ..errors import ParameterError, SimulationDiverged, check_choice, check_int
 from ..model.case import Case
+from ..solver.model import Extensions, build_model
+from ..solver.schemes import get_scheme
+from ..solver.steady import _aligned_state, _anderson, _restore_state, advance_chunk, steady_scale
+from ..solver.system import System, slots_needed, units_behind
 from .floquet import MARGINAL_TOL, verdict_of  # noqa: F401 - re-exported
-from .model import Extensions, build_model
-from .schemes import get_scheme
-from .steady import _aligned_state, _anderson, _restore_state, advance_chunk, steady_scale
-from .system import System, slots_needed, units_behind
 
 __all__ = ["UnitMap", "Monodromy", "monodromy", "METHODS", "MARGINAL_TOL", "verdict_of"]
 
@@ -67,7 +67,7 @@ class UnitMap:
 
     def __init__(self, case: Case, speed: float, coupling: str = "coupled",
                  extensions: Extensions | None = None, dt: float | None = None):
-        from .timestep import choose_step
+        from ..solver.timestep import choose_step
 
         self.case = case
         veh, gw = case.vehicle, case.guideway
@@ -93,7 +93,7 @@ class UnitMap:
             self.e0 = np.zeros(veh.n_magnets_total * self.model.extra.per_magnet)
             self.dynamic = np.arange(self.e0.size)
         self.ne = self.dynamic.size
-        from .steady import is_passive
+        from ..solver.steady import is_passive
 
         #: the passive model's map is affine (its Jacobian is the same everywhere)
         self.affine = is_passive(self.model)
@@ -164,8 +164,8 @@ def _ems_extensions(case: Case, n_slots: int):
     ``delta0 + y_p``), its extra states at rest, and the indices of those that feed back:
     the current ("pd"), and the gap integral and filtered rate too ("pid"); the energies
     and limit timers only accumulate."""
-    from . import ems as control
-    from .model import EMS_STATES, ems_containers, no_extensions
+    from ..solver import ems as control
+    from ..solver.model import EMS_STATES, ems_containers, no_extensions
 
     veh, gw = case.vehicle, case.guideway
     _, _, _, params, e = control.static_state(case, 0.0, n_slots)

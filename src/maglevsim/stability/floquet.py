@@ -1,8 +1,8 @@
 """The verdict on a periodic steady state from the spectral radius of its unit-to-unit map.
 
 One rule for every place that reports it (``maglevsim run``'s stability line,
-:func:`maglevsim.solver.monodromy.monodromy`, ``maglevsim stability --speed``, the studies'
-``stable``); standard library only, so :mod:`maglevsim.steady_stability` imports it without
+:func:`maglevsim.stability.monodromy.monodromy`, ``maglevsim stability --speed``, the studies'
+``stable``); standard library only, so :mod:`maglevsim.stability.periodic` imports it without
 the solver's numerics.
 """
 

@@ -3,7 +3,7 @@ harmonic frequency response.
 
 The irregularity ``r(x)`` under magnet ``m`` enters the gap exactly as the guideway's
 deflection does (:mod:`maglevsim.model.ems`, Eq. G1: ``delta = delta_ref + u - y_p`` with
-``u = w + r``; :mod:`maglevsim.ems.linear`, L1 with ``Phi q`` -> ``Phi q + r``), and its time
+``u = w + r``; :mod:`maglevsim.stability.ems`, L1 with ``Phi q`` -> ``Phi q + r``), and its time
 derivative ``r'_m = v dr/dx`` enters the gap rate. So near the equilibrium
 
 .. math:: z' = A (z - z_0) + B_r\\, r + B_{\\dot r}\\, \\dot r                       (R1)
@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .linear import LinearSystem, _law
+from .ems import LinearSystem, _law
 
 __all__ = ["input_matrices", "harmonic_response", "HarmonicResponse"]
 

@@ -2,7 +2,7 @@
 
 A steady-state run (:func:`maglevsim.simulate`) and an EMS transit at speed
 (:func:`maglevsim.ems.run.transit`) can carry the spectral radius ``rho`` of the unit-to-unit
-map at their speed (:func:`maglevsim.solver.monodromy.monodromy`: the monodromy over one unit
+map at their speed (:func:`maglevsim.stability.monodromy.monodromy`: the monodromy over one unit
 period, Floquet). The number is that function's, unchanged; this module decides whether to
 compute it (its cost), which method (difference columns up to
 :data:`COLUMNS_UP_TO` states, ARPACK above, as the studies do) and
@@ -17,7 +17,7 @@ states the verdict:
 * the rate ``ln(rho) / T_u`` (1/s, ``T_u = L_u / v``): negative, perturbations decay.
 
 **Cost** (unit periods integrated, ``n`` the entry state's size,
-:attr:`~maglevsim.solver.monodromy.UnitMap.size`): columns ``2 n + 3`` for the passive
+:attr:`~maglevsim.stability.monodromy.UnitMap.size`): columns ``2 n + 3`` for the passive
 (affine) map (one Jacobian, then one or two Newton steps of one period each),
 ``(k + 1)(2 n + 1)`` for an EMS map with ``k = 3`` Newton steps (measured: 3 from the static
 start on the EMS presets); ARPACK the fixed-point iterations (about the
@@ -32,7 +32,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-from .solver.floquet import MARGINAL_TOL, verdict_of
+from .floquet import MARGINAL_TOL, verdict_of
 
 __all__ = ["PeriodicStability", "MARGINAL_TOL", "COLUMNS_UP_TO", "AUTO_MAX_UNIT_PERIODS", "MODES",
            "verdict_of", "estimate_unit_periods", "not_computed", "periodic_stability",
@@ -138,7 +138,7 @@ class PeriodicStability:
 
 def check_mode(value: object, name: str = "stability") -> bool | str:
     """``value`` if it is one of :data:`MODES`, else a :class:`ParameterError`."""
-    from .errors import ParameterError
+    from ..errors import ParameterError
 
     if value is True or value is False or value == "auto":
         return value  # type: ignore[return-value]
@@ -181,10 +181,10 @@ def periodic_stability(case, speed: float, coupling: str = "coupled", *, mode: b
     Returns
     -------
     PeriodicStability
-        Its ``spectral_radius`` and ``rate`` are :func:`~maglevsim.solver.monodromy.monodromy`'s
+        Its ``spectral_radius`` and ``rate`` are :func:`~maglevsim.stability.monodromy.monodromy`'s
         with the method chosen here.
     """
-    from .solver.monodromy import UnitMap, monodromy
+    from .monodromy import UnitMap, monodromy
 
     mode = check_mode(mode)
     if mode is False:
