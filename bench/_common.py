@@ -139,7 +139,7 @@ def instrument() -> Iterator[Stopwatch]:
     (kernel included). The rest of ``simulate`` is the assembly of the :class:`maglevsim.Result`.
     """
     steady_mod = sys.modules["maglevsim.solver.steady"]
-    simulate_mod = sys.modules["maglevsim.simulate"]
+    simulate_mod = sys.modules["maglevsim.runs.steady"]
     watch = Stopwatch()
     saved = (steady_mod.advance_chunk, simulate_mod.run_steady, simulate_mod.choose_step,
              simulate_mod.System)

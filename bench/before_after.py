@@ -72,7 +72,7 @@ spent = [0.0]
 orig = ts.choose_step
 def timed(*a, **k):
     t = time.perf_counter(); r = orig(*a, **k); spent[0] += time.perf_counter() - t; return r
-sm = sys.modules["maglevsim.simulate"]  # (the package's `simulate` is the function)
+sm = sys.modules["maglevsim.runs.steady"]  # (the package's `simulate` is the function)
 sm.choose_step = timed
 best = best_setup = float("inf")
 for rep in range(5):

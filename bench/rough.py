@@ -6,7 +6,7 @@ Usage::
 
 Rows (best of R, default 3, in this process after a warm-up that compiles the kernels):
 
-* ``rough``: :func:`maglevsim.rough.simulate_rough` over ``--length`` m (default 10 km) of
+* ``rough``: :func:`maglevsim.runs.rough.simulate_rough` over ``--length`` m (default 10 km) of
   FRA class 4 (default band, flexible guideway), statistics included (target: < 10 s);
 * ``smooth, same length``: the same fixed-length driver over the same units with
   ``scale = 0`` (a zero profile through the same extension point: the cost of the
@@ -40,7 +40,7 @@ from pathlib import Path
 import maglevsim as ms
 from maglevsim.config import load_default_case
 from maglevsim.model.irregularity import Irregularity
-from maglevsim.rough import simulate_rough
+from maglevsim.runs.rough import simulate_rough
 
 SPEED = 100.0
 

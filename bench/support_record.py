@@ -12,7 +12,7 @@ each kernel call), alternately in this process, best of ``R`` (default 5), warm:
 * ``simulate()`` of Table 1 at 100 m/s, coupled: 1 car x 1 magnet (the shortest kernel calls,
   so the largest share of the per-call work), 2 cars x 8 magnets (the default case's shape)
   and 2 x 8 on two-span units;
-* the rough-guideway driver (``maglevsim.rough``'s ``run_units``, 20 units of 2 x 8 with an
+* the rough-guideway driver (``maglevsim.runs.rough``'s ``run_units``, 20 units of 2 x 8 with an
   irregularity: the scalar core);
 * a single passage (``simulate_passage``, 2 x 8 over 5 units; a call per support crossing).
 
@@ -64,7 +64,7 @@ def _runner(case, kind: str, quick: bool):
         return lambda c: run_units(system, 100.0, "coupled", step, c.solver, units,
                                    np.array([0.5]), extensions=ext)
     from maglevsim.model.viaduct import Viaduct
-    from maglevsim.passage import simulate_passage
+    from maglevsim.runs.passage import simulate_passage
 
     via = Viaduct.series(case.guideway, 2 if quick else 5, approach=5.0, exit=5.0)
     return lambda c: simulate_passage(c, via, speed=100.0)

@@ -67,7 +67,7 @@ def test_json_keys_are_only_ever_added():
     doc = json.loads(json.dumps(res.summary()))
     assert JSON_KEYS_BEFORE <= set(doc)
     assert set(doc["max_deflection_ratio"]) == {"0.5", "1.5"}  # as before: f"{xi:g}"
-    from maglevsim import schema
+    from maglevsim.runs import schema
 
     for old, new in schema.JSON_ALIASES.items():
         assert doc[old] == doc[new]

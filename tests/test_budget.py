@@ -22,7 +22,7 @@ from maglevsim.cli import cli
 from maglevsim.config import case_to_toml, load_case
 from maglevsim.errors import BudgetExceeded, ParameterError
 from maglevsim.model.params import PLAUSIBLE
-from maglevsim.simulate import LagWarning
+from maglevsim.runs.steady import LagWarning
 from maglevsim.solver import System, budget, choose_step, get_scheme, slots_needed
 
 BASE = ms.presets.cai_chen

@@ -18,7 +18,7 @@ from maglevsim.cli import run as cli_run
 from maglevsim.config import apply_overrides, load_case
 
 #: the module `maglevsim run` takes simulate() from when it runs (imported there, not at the top)
-sim_module = importlib.import_module("maglevsim.simulate")
+sim_module = importlib.import_module("maglevsim.runs.steady")
 
 FAST = ["--cars", "1", "--magnets", "1", "--coupling", "uncoupled", "--modes", "3"]
 SUMMARY_KEYS = ("speed", "speed_ratio", "critical_speed", "static_deflection",

@@ -1,4 +1,4 @@
-"""The rigid contact (``maglevsim.contact``, the kernel's ``INTERFACE_RIGID``): a constraint
+"""The rigid contact (``maglevsim.model.contact``, the kernel's ``INTERFACE_RIGID``): a constraint
 solved every stage, against independent references.
 
 * **Consistency** (the constraint is the guideway's motion): the contact's recorded
@@ -32,12 +32,12 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import maglevsim as ms
-from maglevsim import contact
-from maglevsim.contact import RigidContactVehicle, passage
 from maglevsim.errors import ParameterError
-from maglevsim.model import vehicles
+from maglevsim.model import contact, vehicles
+from maglevsim.model.contact import RigidContactVehicle
 from maglevsim.model.guideway import Guideway
 from maglevsim.model.vehicle import GRAVITY
+from maglevsim.runs.contact import passage
 
 GW = Guideway(span_length=25.0, bending_stiffness=7.16e9, mass_per_length=1820.0, n_modes=6,
               damping_ratio=0.03)

@@ -1,4 +1,4 @@
-"""Rigid-contact vehicles over a viaduct as built (``maglevsim.contact_passage``, issue 11).
+"""Rigid-contact vehicles over a viaduct as built (``maglevsim.runs.contact``, issue 11).
 
 Each test names its independent reference and why its tolerance is what it is.
 
@@ -26,14 +26,14 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import maglevsim as ms
-from maglevsim import contact
 from maglevsim.bridge.beam import shape_derivatives
-from maglevsim.contact import RigidContactVehicle
-from maglevsim.contact_passage import RigidCase, passage_step, simulate_passage
 from maglevsim.errors import ParameterError
+from maglevsim.model.contact import RigidContactVehicle
 from maglevsim.model.guideway import Guideway
 from maglevsim.model.vehicle import GRAVITY
 from maglevsim.model.viaduct import SpeedProfile, Viaduct
+from maglevsim.runs import contact as contact
+from maglevsim.runs.contact import RigidCase, passage_step, simulate_passage
 
 EPS = np.finfo(float).eps
 GW = Guideway(span_length=25.0, bending_stiffness=7.16e9, mass_per_length=1820.0, n_modes=6,
@@ -405,8 +405,8 @@ def test_bad_input_one_line_naming_the_parameter(call, name, words):
 
 
 def test_user_modal_data_units_are_refused_naming_the_unit():
-    from maglevsim.contact_passage import _check_units
     from maglevsim.model.modal_data import modal_guideway
+    from maglevsim.runs.contact import _check_units
 
     x = np.linspace(0.0, 25.0, 41)
     mg = modal_guideway(x, np.sqrt(2) * np.sin(np.pi * x / 25.0)[None, :], [4.0],
@@ -498,7 +498,7 @@ def test_cli_run_spring_library_vehicle_passage_is_the_api_s(tmp_path):
     import json
 
     from maglevsim.model import vehicles
-    from maglevsim.passage import simulate_passage as passage_api
+    from maglevsim.runs.passage import simulate_passage as passage_api
 
     path, case, viaduct = _small_case(tmp_path)
     res = _cli(["run", path, "--vehicle", "moving-force", "--passage", "--speed", "60",

@@ -25,9 +25,9 @@ from scipy.integrate import simpson, solve_ivp
 
 import maglevsim as ms
 from maglevsim.ems import EmsMagnet, EmsSuspension, GapController
-from maglevsim.ems.run import hover, transit
 from maglevsim.errors import ParameterError
 from maglevsim.model.vehicle import GRAVITY
+from maglevsim.runs.ems import hover, transit
 from maglevsim.stability.growth import fit_growth
 
 # the numbers: Li et al. 2015 (magnet, gains), Wang et al. 2026 (masses, spring,

@@ -31,8 +31,8 @@ from scipy.integrate import solve_ivp
 
 import maglevsim as ms
 from maglevsim.ems import EmsMagnet, EmsSuspension, GapController
-from maglevsim.ems.run import hover
 from maglevsim.model.vehicle import GRAVITY
+from maglevsim.runs.ems import hover
 
 # the magnet of issue 13 (Li et al. 2015 as quoted there); test values for the rest
 MAGNET = dict(turns=270, pole_area=0.115, nominal_gap=0.010, gap_min=0.001, gap_max=0.025,

@@ -20,9 +20,9 @@ from click.testing import CliRunner
 from maglevsim import config, io
 from maglevsim.cli import cli
 from maglevsim.ems import GapController
-from maglevsim.ems.run import hover, transit
 from maglevsim.errors import ParameterError
 from maglevsim.model.ems_presets import ems_preset
+from maglevsim.runs.ems import hover, transit
 
 CASE = resources.files("maglevsim").joinpath("data", "cases", "ems-two-point.toml")
 

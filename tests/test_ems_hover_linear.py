@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from maglevsim.ems import EmsSuspension, GapController
-from maglevsim.ems.run import hover
 from maglevsim.model.ems_presets import ems_preset
+from maglevsim.runs.ems import hover
 from maglevsim.solver import ems as control
 from maglevsim.stability import ems as L
 

@@ -16,7 +16,7 @@ References and tolerances:
   harmonics are orthogonal to the fit; the fundamental moves by O((a / delta0)^2), measured
   2e-6), the profile's linear interpolation (sinc^2(k dx / 2): 3.3e-6 at dx = lambda/1000),
   RK4 ((w dt)^4 / 120 ~ 1e-11) and the start transient (decay exp(-7.2 / s x 6 s) ~ 1e-19);
-* the statistics are :func:`maglevsim.rough.ride_statistics` of the run's car acceleration
+* the statistics are :func:`maglevsim.runs.rough.ride_statistics` of the run's car acceleration
   (the same call, exactly) and the gap margin / current of the recorded histories.
 """
 
@@ -32,10 +32,10 @@ from click.testing import CliRunner
 import maglevsim as ms
 from maglevsim import config
 from maglevsim.ems import EmsMagnet, EmsSuspension, GapController
-from maglevsim.ems.rough import STATISTICS, rough_transit
-from maglevsim.ems.run import transit
 from maglevsim.errors import ParameterError
 from maglevsim.model.irregularity import Irregularity
+from maglevsim.runs.ems import transit
+from maglevsim.runs.ems_rough import STATISTICS, rough_transit
 from maglevsim.stability import ems as linear
 from maglevsim.stability.ems_response import harmonic_response, input_matrices
 
@@ -67,7 +67,7 @@ def test_zero_profile_is_the_smooth_run_bit_for_bit():
                  "displacement", "velocity", "acceleration", "modal", "electrical_input"):
         np.testing.assert_array_equal(getattr(r, name), getattr(smooth, name), err_msg=name)
     # the statistics: rough.py's own function on the run's car acceleration, and the gaps
-    from maglevsim.rough import ride_statistics
+    from maglevsim.runs.rough import ride_statistics
 
     st = rough.statistics
     ride = ride_statistics(r.time, r.car_acceleration, 0.0)

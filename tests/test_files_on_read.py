@@ -232,7 +232,7 @@ def test_valid_files_still_load_and_plot(files, tmp_path):
 
 def test_a_new_field_is_checked_without_new_code(files, monkeypatch):
     """The checks come from the schema tables: a field added there is required in a file."""
-    from maglevsim import schema
+    from maglevsim.runs import schema
 
     ds = xr.load_dataset(files["result"], engine="h5netcdf")
     monkeypatch.setattr(schema, "SOLVER_FIELDS", (*schema.SOLVER_FIELDS,

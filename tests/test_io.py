@@ -168,26 +168,14 @@ def test_save_refuses_other_objects(tmp_path):
 
 
 def test_results_module_imports_neither_xarray_nor_config():
-    code = ("import sys, maglevsim.schema, maglevsim.results, maglevsim.sweep; "
+    code = ("import sys, maglevsim.runs.schema, maglevsim.runs.result, maglevsim.sweep; "
             "print('xarray' in sys.modules, 'maglevsim.config' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120, check=True)
     assert out.stdout.split() == ["False", "False"]
 
 
-def test_results_and_sweep_do_not_import_io():
-    """No circle results -> io -> results: neither module refers to io, even lazily."""
-    import ast
-
-    import maglevsim
-
-    src = Path(maglevsim.__file__).parent
-    for name in ("results.py", "sweep.py", "schema.py"):
-        tree = ast.parse((src / name).read_text())
-        for node in ast.walk(tree):
-            if isinstance(node, ast.ImportFrom):
-                mods = [node.module or ""] + [a.name for a in node.names]
-                assert "io" not in mods and node.module != "maglevsim.io", name
+# (no circle results -> io -> results: tests/test_layers.py checks every import of src/)
 
 
 # ---------------------------------------------------------------------------------- layout 1
@@ -283,8 +271,8 @@ def test_a_layout_1_sweep_file_agrees_with_a_fresh_sweep():
 
 
 def test_the_schema_tables_match_the_classes():
-    from maglevsim import schema
-    from maglevsim.results import SolverInfo
+    from maglevsim.runs import schema
+    from maglevsim.runs.result import SolverInfo
 
     names = [f.name for f in dataclasses.fields(ms.Result)]
     assert set(names) == {"case", "solver", "stability",

@@ -24,15 +24,13 @@ PKG = SRC / "maglevsim"
 LAYERS = ("base", "model", "comfort", "solver", "stability", "plotting", "runs", "bridge",
           "config", "batch", "io", "study", "paper", "cli", "facade")
 #: folders that are not their own layer name
-FOLDER_LAYER = {"ems": "runs"}
+FOLDER_LAYER = {"ems": "model"}  # the deprecated package maglevsim.ems: model.ems re-exported
 #: modules at the package's top: the base (imported by every layer) and the facade
 TOP = {"maglevsim.errors": "base", "maglevsim.files": "base", "maglevsim._compat": "base",
        "maglevsim._version": "base",
        "maglevsim": "facade", "maglevsim.__main__": "facade"}
 #: flat modules not yet in their folder -> the layer they belong to (LAYOUT.md)
 FLAT = {
-    "schema": "runs", "results": "runs", "simulate": "runs", "passage": "runs",
-    "contact": "runs", "contact_passage": "runs", "rough": "runs",
     "config": "config", "config_ems": "config", "config_irregularity": "config",
     "config_modal": "config", "passage_config": "config", "overrides": "config",
     "sweep": "batch", "sweep_result": "batch", "montecarlo": "batch", "passage_sweep": "batch",

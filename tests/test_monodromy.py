@@ -136,8 +136,8 @@ def test_ems_spectral_radius_matches_the_decay_of_a_transit(kd, speed):
     from dataclasses import replace
 
     from maglevsim.ems import EmsSuspension
-    from maglevsim.ems.run import transit
     from maglevsim.model.ems_presets import ems_preset
+    from maglevsim.runs.ems import transit
     from maglevsim.solver import ems as control
 
     p = ems_preset("ems-two-point", n_modes=3)

@@ -273,7 +273,7 @@ def test_preset_alone_is_the_default_vehicle(monkeypatch):
     import importlib
 
     # the command imports simulate when it runs: replace it where it is defined
-    monkeypatch.setattr(importlib.import_module("maglevsim.simulate"), "simulate", capture)
+    monkeypatch.setattr(importlib.import_module("maglevsim.runs.steady"), "simulate", capture)
     invoke(["run"])
     invoke(["run", "--preset", "cai-chen-corrected", "--speed", "100"])
     invoke(["run", "--preset", "cai-chen-corrected", "--cars", "3", "--speed", "100"])

@@ -75,7 +75,8 @@ def test_result_declares_solver_fields_for_type_checkers():
     ``if TYPE_CHECKING:`` block must name the same fields (mypy sees only that)."""
     import ast
 
-    from maglevsim import results, schema
+    from maglevsim.runs import result as results
+    from maglevsim.runs import schema
 
     tree = ast.parse(Path(results.__file__).read_text(encoding="utf-8"))
     (cls,) = [n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Result"]

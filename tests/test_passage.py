@@ -14,7 +14,7 @@ import maglevsim as ms
 from maglevsim.errors import ParameterError
 from maglevsim.model.guideway import Guideway
 from maglevsim.model.viaduct import SpeedProfile, Viaduct
-from maglevsim.passage import simulate_passage
+from maglevsim.runs.passage import simulate_passage
 
 
 def _with_solver(case, **kw):
@@ -370,7 +370,7 @@ def test_passage_step_is_not_shortened_for_magnet_alignment():
     shipped viaduct.toml at constant speed, with its 24.768 m spans, aligning cost 2x the steps
     at 40 m/s and 4x at 80 m/s: dt 5e-5 and 2.5e-5 s against 9.8e-5 s).
     Tolerance: the rounding to whole steps per unit (< 1 %)."""
-    from maglevsim.passage import passage_plan
+    from maglevsim.runs.passage import passage_plan
     from maglevsim.solver.timestep import STEPS_PER_MODE_PERIOD
 
     case = ms.presets.cai_chen_corrected(n_cars=2, n_magnets=4, n_modes=10)

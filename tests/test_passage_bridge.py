@@ -186,9 +186,9 @@ def coupled_run():
 
 @pytest.fixture(scope="module")
 def rigid_run():
-    """Biggs' vehicle (body on a spring-damper over a rigid contact, maglevsim.contact) over
+    """Biggs' vehicle (body on a spring-damper over a rigid contact, maglevsim.model.contact) over
     a simple span and a two-span unit (contact_passage: the rigid contact over a viaduct)."""
-    from maglevsim.contact_passage import simulate_passage as simulate_rigid
+    from maglevsim.runs.contact import simulate_passage as simulate_rigid
 
     g1 = _table1(6)
     g2 = _table1(6, "two-span", span=30.0, ei=1.2e10, m=2100.0)

@@ -21,8 +21,8 @@ from maglevsim.cli import cli
 from maglevsim.config import case_from_dict
 from maglevsim.errors import BudgetExceeded, ParameterError
 from maglevsim.model.viaduct import Viaduct
-from maglevsim.passage import simulate_passage
 from maglevsim.passage_config import passage_from_dict
+from maglevsim.runs.passage import simulate_passage
 
 CASE = """preset = "cai-chen"
 
@@ -147,7 +147,7 @@ def test_checkpoints_resume_without_recomputing(tmp_path, monkeypatch):
     case, via = _case()
     first = psw.sweep_passage(case, via, SPEEDS, checkpoint=tmp_path / "ck")
     assert len(list((tmp_path / "ck").glob("point-*.json"))) == 2
-    import maglevsim.passage as passage
+    import maglevsim.runs.passage as passage
 
     calls = []
     real = passage.simulate_passage
@@ -271,7 +271,7 @@ def test_budget_refuses_before_any_run(monkeypatch):
     case, via = _case()
     items = [(case, "coupled", v, via) for v in SPEEDS]
     steps = [p.steps for p in psw.check_budget(items)]
-    import maglevsim.passage as passage
+    import maglevsim.runs.passage as passage
 
     monkeypatch.setattr(passage, "simulate_passage", None)  # nothing may run
     tight = case.with_solver(max_steps=sum(steps) - 1)

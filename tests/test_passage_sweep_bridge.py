@@ -1,7 +1,7 @@
 """Bridge figures per speed of a passage sweep (``maglevsim.passage_sweep_bridge``, issue 11).
 
 Reference throughout: :func:`maglevsim.bridge.passage_quantities` of
-:func:`maglevsim.passage.simulate_passage` at the same speed, evaluated by hand (bit for bit:
+:func:`maglevsim.runs.passage.simulate_passage` at the same speed, evaluated by hand (bit for bit:
 the same code on the same data, in this process or a worker). Small cases: 1 car x 2 magnets,
 2 modes per unit, a single span and a two-span unit.
 """
@@ -20,8 +20,8 @@ from maglevsim import passage_sweep as psw
 from maglevsim.bridge import passage_quantities
 from maglevsim.cli import cli
 from maglevsim.model.viaduct import Viaduct
-from maglevsim.passage import simulate_passage
 from maglevsim.passage_sweep_bridge import BridgeMetrics, bridge_attrs, bridge_metrics
+from maglevsim.runs.passage import simulate_passage
 
 SPEEDS = [40.0, 70.0]
 CHECKS = ["en1990-a2-deck-acceleration", "maglev-deflection"]

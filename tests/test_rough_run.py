@@ -20,7 +20,7 @@ import pytest
 import maglevsim as ms
 from maglevsim.errors import ParameterError
 from maglevsim.model.irregularity import Irregularity, rng_of, sample_seeds
-from maglevsim.rough import simulate_rough
+from maglevsim.runs.rough import simulate_rough
 
 
 def small_case(**irr):

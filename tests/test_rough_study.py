@@ -10,7 +10,7 @@ import pytest
 import maglevsim as ms
 from maglevsim.errors import ParameterError
 from maglevsim.model.irregularity import Irregularity
-from maglevsim.rough import STATISTICS, simulate_rough
+from maglevsim.runs.rough import STATISTICS, simulate_rough
 
 BASE = {"preset": "cai-chen", "preset_options": {"n_cars": 2, "n_magnets": 4},
         "guideway": {"n_modes": 3},
@@ -150,7 +150,7 @@ def test_cost_estimate_bounds_the_peak_memory(n_cars, n_magnets, units, rigid):
     # bounds the tracemalloc peak from above within a factor of 3 (measured 1.8 and 2.7)
     import tracemalloc
 
-    from maglevsim.rough import check_cost, rigid_case
+    from maglevsim.runs.rough import check_cost, rigid_case
     from maglevsim.solver import System, choose_step, slots_needed
 
     case = replace(ms.presets.cai_chen(n_cars=n_cars, n_magnets=n_magnets, n_modes=5),

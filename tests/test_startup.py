@@ -68,7 +68,7 @@ def test_submodule_import_does_not_shadow_the_functions():
             "from maglevsim import simulate, sweep\n"
             "assert not isinstance(ms.simulate, types.ModuleType)\n"
             "assert not isinstance(ms.sweep, types.ModuleType)\n"
-            "assert simulate is sys.modules['maglevsim.simulate'].simulate\n"
+            "assert simulate is sys.modules['maglevsim.runs.steady'].simulate\n"
             "assert sweep is sys.modules['maglevsim.sweep'].sweep")
     out = _python("import sys\n" + code)
     assert out.returncode == 0, out.stderr
@@ -154,7 +154,7 @@ main()
 @pytest.mark.parametrize("module,argv", [
     ("click", ["--help"]),                              # the CLI's own imports
     ("maglevsim.cli.common", ["run", "--help"]),
-    ("maglevsim.simulate", ["run", "--preset", "cai-chen", "--speed", "100"]),  # a command's
+    ("maglevsim.runs.steady", ["run", "--preset", "cai-chen", "--speed", "100"]),  # a command's
 ])
 def test_ctrl_c_while_importing_is_one_line_and_exit_130(module, argv):
     out = _python(_INTERRUPT.format(module=module, argv=argv))

@@ -27,8 +27,9 @@ import pytest
 from click.testing import CliRunner
 
 import maglevsim as ms
-from maglevsim import config, io, schema
+from maglevsim import config, io
 from maglevsim.errors import ParameterError
+from maglevsim.runs import schema
 from maglevsim.stability.monodromy import monodromy
 from maglevsim.stability.periodic import (
     MARGINAL_TOL,
@@ -145,7 +146,7 @@ def _ems_case(kp: float = 5500.0) -> ms.Case:
 
 @pytest.mark.parametrize("kp, verdict", [(5500.0, "stable"), (2000.0, "unstable")])
 def test_ems_transit_reports_the_monodromy_at_its_speed(kp, verdict):
-    from maglevsim.ems.run import transit
+    from maglevsim.runs.ems import transit
     from maglevsim.solver import ems as control
 
     case = _ems_case(kp)

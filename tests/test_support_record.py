@@ -26,7 +26,7 @@ import pytest
 import maglevsim as ms
 from maglevsim.model.guideway import Guideway
 from maglevsim.model.viaduct import SpeedProfile, Viaduct
-from maglevsim.passage import simulate_passage
+from maglevsim.runs.passage import simulate_passage
 from maglevsim.solver import System, advance_chunk, choose_step, get_scheme, slots_needed
 from maglevsim.solver.model import (
     build_model,

@@ -157,7 +157,7 @@ def test_metric_refuses_an_unknown_name(serial, name):
 
 
 def test_metrics_come_from_the_schema(serial):
-    from maglevsim import schema
+    from maglevsim.runs import schema
 
     assert list(METRICS) == ["deflection_ratio", *(f.metric for f in schema.SWEEP_FIELDS
                                                    if f.metric)]

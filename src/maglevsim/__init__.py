@@ -27,19 +27,18 @@ _NAMES = {
     "MaglevsimError": ("errors", "MaglevsimError"), "ParameterError": ("errors", "ParameterError"),
     "SimulationDiverged": ("errors", "SimulationDiverged"),
     "Guideway": ("model.guideway", "Guideway"),
-    "Result": ("results", "Result"), "SolverInfo": ("results", "SolverInfo"),
-    "simulate": ("simulate", "simulate"),
+    "Result": ("runs.result", "Result"), "SolverInfo": ("runs.result", "SolverInfo"),
+    "simulate": ("runs.steady", "simulate"),
     "SweepResult": ("sweep", "SweepResult"), "sweep": ("sweep", "sweep"),
     "Vehicle": ("model.vehicle", "Vehicle"),
-    "simulate_passage": ("passage", "simulate_passage"),
+    "simulate_passage": ("runs.passage", "simulate_passage"),
     "Viaduct": ("model.viaduct", "Viaduct"), "SpeedProfile": ("model.viaduct", "SpeedProfile"),
 }
 
 #: submodules that are attributes too (``ms.solver``, ``ms.io``, ...): imported on first use
 _SUBMODULES = frozenset({
     "budget", "cli", "comfort", "config", "errors", "files", "io", "model",
-    "plotting", "report", "reproduce", "results", "schema", "solver", "runs",
-    "passage", "bridge", "contact"})
+    "plotting", "report", "reproduce", "solver", "runs", "stability", "bridge"})
 
 #: names that are both a function and a submodule: the attribute is always the function
 _SHADOWED = frozenset({"simulate", "sweep"})
@@ -58,9 +57,9 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
     from .model.guideway import Guideway
     from .model.vehicle import Vehicle
     from .model.viaduct import SpeedProfile, Viaduct
-    from .passage import simulate_passage
-    from .results import Result, SolverInfo
-    from .simulate import simulate
+    from .runs.passage import simulate_passage
+    from .runs.result import Result, SolverInfo
+    from .runs.steady import simulate
     from .sweep import SweepResult, sweep
 
 
@@ -84,9 +83,10 @@ def __dir__() -> list[str]:
 
 
 class _Package(types.ModuleType):
-    """The package's module type: importing the submodule ``maglevsim.simulate`` (or
-    ``maglevsim.sweep``) does not replace the function ``maglevsim.simulate`` by the module
-    (the import system sets a submodule as an attribute of its package)."""
+    """The package's module type, while the deprecated old paths exist (:mod:`._compat`):
+    importing the old path ``maglevsim.simulate`` (or ``maglevsim.sweep``) does not replace the
+    function ``maglevsim.simulate`` by the module (the import system sets a submodule as an
+    attribute of its package). Goes with the old paths."""
 
     def __setattr__(self, name: str, value: Any) -> None:
         if name in _SHADOWED and isinstance(value, types.ModuleType):

@@ -36,6 +36,11 @@ _PATHS: dict[str, str | tuple[str, ...]] = {
     "solver.monodromy": "stability.monodromy", "solver.floquet": "stability.floquet",
     "steady_stability": "stability.periodic", "ems.linear": "stability.ems",
     "ems.growth": "stability.growth", "ems.response": "stability.ems_response",
+    # runs/: one case, one run, per run kind
+    "schema": "runs.schema", "results": "runs.result", "simulate": "runs.steady",
+    "passage": "runs.passage", "rough": "runs.rough", "ems.run": "runs.ems",
+    "ems.rough": "runs.ems_rough", "ems.result": "runs.ems_result",
+    "contact": ("model.contact", "runs.contact"), "contact_passage": "runs.contact",
 }
 
 #: old module path -> new module path(s)

@@ -202,7 +202,7 @@ class CaseFile(_Table):
     vehicle: VehicleTable | None = Field(None, description="a table")
     guideway: GuidewayTable | None = Field(None, description="a table")
     solver: SolverTable | None = Field(None, description="a table")
-    # a single passage (maglevsim.passage; read by passage_config.load_passage, not the Case)
+    # a single passage (maglevsim.runs.passage; read by passage_config.load_passage, not the Case)
     passage: PassageTable | None = Field(None, description="a table")
     ems: EmsTable | None = Field(None, description="a table")  # EMS magnets: config_ems.py
     # a rough guideway (maglevsim.model.irregularity; the table's model: config_irregularity)

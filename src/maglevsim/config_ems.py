@@ -3,7 +3,7 @@
 
 ::
 
-    [ems]                 # what `maglevsim run` does with the case (maglevsim.ems.run.EmsRun)
+    [ems]                 # what `maglevsim run` does with the case (maglevsim.runs.ems.EmsRun)
     hover = true          # at standstill (default false: at speed over n_units units)
     x_front = 14.4        # m, the front magnet's position when hovering
     duration = 2.0        # s
@@ -20,7 +20,7 @@
     ...
 
 The models are generated from the tables of :mod:`maglevsim.model.ems` (``MAGNET``,
-``CONTROLLER``) and :mod:`maglevsim.ems.run` (``RUN``) as the other tables are from
+``CONTROLLER``) and :mod:`maglevsim.runs.ems` (``RUN``) as the other tables are from
 :mod:`maglevsim.model.params`: keys and strict types here, ranges in the constructors, errors named
 ``ems.magnet.turns``. ``Case.ems`` gets the magnet and the controller; the run keys are read by
 :func:`run_options`.
@@ -33,9 +33,9 @@ from typing import TYPE_CHECKING, Any
 from pydantic import Field
 
 from .config import _Table, _table_model  # config imports this module after defining them
-from .ems.run import RUN, EmsRun
 from .errors import MISSING, ParameterError
 from .model.ems import CONTROLLER, MAGNET, EmsMagnet, EmsSuspension, GapController
+from .runs.ems import RUN, EmsRun
 
 __all__ = ["EmsTable", "EmsMagnetTable", "GapControllerTable", "ems_from_table",
            "run_options", "ems_lines"]
@@ -82,7 +82,7 @@ def ems_from_table(model: EmsTable, written: Any) -> EmsSuspension:
 
 
 def run_options(d: dict) -> EmsRun:
-    """The :class:`~maglevsim.ems.run.EmsRun` of a case-file dict's ``[ems]`` table
+    """The :class:`~maglevsim.runs.ems.EmsRun` of a case-file dict's ``[ems]`` table
     (defaults when there is none)."""
     from .config import _make
 

@@ -1,5 +1,5 @@
 """``maglevsim run`` on an EMS case with an ``[irregularity]`` table: the run at speed over
-the rough guideway (:func:`maglevsim.ems.rough.rough_transit`), a table of the magnets'
+the rough guideway (:func:`maglevsim.runs.ems_rough.rough_transit`), a table of the magnets'
 statistics and the cars' ride statistics after settling, one ``status:`` line; ``--json``
 the summary; ``--out DIR`` summary.json, case.toml and result.nc
 (:func:`maglevsim.io.save_ems`: the EMS histories).
@@ -24,9 +24,9 @@ __all__ = ["run_ems_rough"]
 def run_ems_rough(case, label: str, *, speed: float | None, speed_ratio: float | None,
                   dt: float | None, opts, as_json: bool, out: Path | None) -> None:
     """Run and print / write (module docstring); ``opts`` the ``[ems]`` run keys
-    (:class:`maglevsim.ems.run.EmsRun`)."""
-    from .ems.rough import rough_transit
+    (:class:`maglevsim.runs.ems.EmsRun`)."""
     from .errors import ParameterError
+    from .runs.ems_rough import rough_transit
 
     if speed is None and speed_ratio is None:
         raise ParameterError("--speed", None, "a speed (--speed or --speed-ratio) for an EMS "

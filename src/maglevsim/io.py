@@ -4,17 +4,17 @@ datasets and netCDF-4 files (written with the ``h5netcdf`` engine).
 Layout
 ------
 The variables, their dimensions, units and long names are the tables of
-:mod:`maglevsim.schema`: a field with dimensions is a variable (a coordinate when it is named
+:mod:`maglevsim.runs.schema`: a field with dimensions is a variable (a coordinate when it is named
 after its one dimension), a scalar field an attribute (bools as 0/1).
 
-A single run (``maglevsim_kind = "Result"``, :data:`~maglevsim.schema.RESULT_FIELDS` and
-:data:`~maglevsim.schema.SOLVER_FIELDS`), time the last dimension as in the arrays:
+A single run (``maglevsim_kind = "Result"``, :data:`~maglevsim.runs.schema.RESULT_FIELDS` and
+:data:`~maglevsim.runs.schema.SOLVER_FIELDS`), time the last dimension as in the arrays:
 ``displacement``, ``velocity``, ``acceleration`` (dof, time); ``magnet_force``,
 ``guideway_input`` (magnet, time); ``unit_modal`` (mode, unit_time); ``max_deflection`` (xi);
 ``unit_peaks`` (unit, xi); ``change_history`` (unit_change); also ``max_deflection_ratio``
 (xi, derived).
 
-A sweep (``maglevsim_kind = "SweepResult"``, :data:`~maglevsim.schema.SWEEP_FIELDS`):
+A sweep (``maglevsim_kind = "SweepResult"``, :data:`~maglevsim.runs.schema.SWEEP_FIELDS`):
 ``max_deflection`` (speed, xi), ``car_acceleration_peak_to_peak``, ``a_w``, ``sperling_wz``
 (speed, car), the other metrics over (speed), with ``speed_ratio`` a coordinate along
 ``speed`` and ``max_deflection_ratio`` (speed, xi) derived; extra metrics as ``extra_<name>``.
@@ -24,7 +24,7 @@ TOML case file in the attribute ``case_toml`` (:func:`maglevsim.config.case_to_t
 to a file and ``maglevsim run`` / ``maglevsim sweep`` re-run it) and ``maglevsim_version``.
 :func:`load` rebuilds an object equal to the saved one: floats are stored as float64, so arrays
 read back bit for bit. Files of layout 1 (maglevsim_format = 1, before the names of
-:data:`~maglevsim.schema.FORMAT1_NAMES` changed) still load.
+:data:`~maglevsim.runs.schema.FORMAT1_NAMES` changed) still load.
 
 Reading checks the content against the schema tables before anything is built
 (:func:`check_dataset`): every field's attribute or variable is there, with the field's
@@ -61,13 +61,13 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from . import schema
 from ._version import __version__
 from .config import case_from_dict, case_to_toml
 from .errors import MISSING, ParameterError, Shown
 from .files import atomic_write
 from .modal_io import modal_arrays, modal_variables
-from .results import Result, SolverInfo, run_message
+from .runs import schema
+from .runs.result import Result, SolverInfo, run_message
 from .sweep import SweepResult
 
 __all__ = ["save", "load", "write_netcdf", "to_xarray", "from_xarray", "result_to_xarray",
@@ -450,7 +450,7 @@ def to_xarray(obj: Result | SweepResult) -> xr.Dataset:
         return result_to_xarray(obj)
     if isinstance(obj, SweepResult):
         return sweep_to_xarray(obj)
-    if type(obj).__name__ == "RoughResult":  # maglevsim.rough (imported only if used)
+    if type(obj).__name__ == "RoughResult":  # maglevsim.runs.rough (imported only if used)
         from .io_rough import rough_to_xarray
 
         return rough_to_xarray(obj)  # type: ignore[arg-type]
@@ -608,7 +608,7 @@ def save_bridge(bridge, path: str | os.PathLike) -> Path:
 __all__ += ["bridge_to_xarray", "save_bridge"]
 # ---------------------------------------------------------------------------------- EMS runs
 def ems_to_xarray(res) -> xr.Dataset:
-    """The Dataset of an :class:`maglevsim.ems.result.EmsResult` (``schema.EMS_RESULT_FIELDS``;
+    """The Dataset of an :class:`maglevsim.runs.ems_result.EmsResult` (``schema.EMS_RESULT_FIELDS``;
     kind ``"ems_result"``; limits as attributes ``current_limit_time`` / ``_magnet``, ...)."""
     coords: dict = {}
     data: dict = {}
@@ -631,14 +631,14 @@ def save_ems(res, path: str | os.PathLike) -> Path:
 
 def load_ems(path: str | os.PathLike):
     """Read a file written by :func:`save_ems` back into an
-    :class:`~maglevsim.ems.result.EmsResult` (the case from ``case_toml``).
+    :class:`~maglevsim.runs.ems_result.EmsResult` (the case from ``case_toml``).
 
     Raises
     ------
     ResultFileError
         For a file that is not an EMS result of this format (naming the file and what).
     """
-    from .ems.result import EmsResult
+    from .runs.ems_result import EmsResult
 
     p = Path(path)
     ds, why = _read_quietly(p)

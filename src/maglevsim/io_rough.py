@@ -1,9 +1,9 @@
-"""Rough-run result files: :class:`maglevsim.rough.RoughResult` <-> xarray <-> netCDF.
+"""Rough-run result files: :class:`maglevsim.runs.rough.RoughResult` <-> xarray <-> netCDF.
 
 ``maglevsim_kind = "RoughResult"``; the variables and attributes are the rows of
-:data:`maglevsim.schema.ROUGH_FIELDS` (histories over (dof|magnet, time), the profile over
+:data:`maglevsim.runs.schema.ROUGH_FIELDS` (histories over (dof|magnet, time), the profile over
 ``x``, the band over ``band_edge``, the max deflection over ``xi``) and
-:data:`~maglevsim.schema.ROUGH_STATISTICS` (``stat_<name>`` over ``car``), with the case as
+:data:`~maglevsim.runs.schema.ROUGH_STATISTICS` (``stat_<name>`` over ``car``), with the case as
 TOML in ``case_toml`` (its ``[irregularity]`` table included): the seed, spectrum, band and the
 profile itself are in the file. :func:`maglevsim.io.save` / :func:`maglevsim.io.load` dispatch
 here; on read every field is checked present with its dims and type, and the sizes against
@@ -15,7 +15,6 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from . import schema
 from .io import (
     ResultFileError,
     _check_attr,
@@ -26,7 +25,8 @@ from .io import (
     _encode,
     _var,
 )
-from .rough import RoughResult
+from .runs import schema
+from .runs.rough import RoughResult
 
 __all__ = ["rough_to_xarray", "rough_from_xarray", "check_rough_dataset"]
 

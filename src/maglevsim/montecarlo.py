@@ -1,6 +1,6 @@
 """Monte Carlo over rough-guideway profiles: ``samples`` seeds from one master seed.
 
-Sample ``i`` runs :func:`maglevsim.rough.simulate_rough` with the ``i``-th child of
+Sample ``i`` runs :func:`maglevsim.runs.rough.simulate_rough` with the ``i``-th child of
 ``numpy.random.SeedSequence(master_seed).spawn(samples)`` (:func:`maglevsim.model.irregularity.
 rng_of`); the samples run serially, in a process pool or on Dask through
 :func:`maglevsim.sweep.run_points` (the sweep's machinery: same pool, interrupt handling and
@@ -22,8 +22,8 @@ import numpy as np
 from .errors import ParameterError, check_choice, check_int
 from .model.case import Case
 from .model.irregularity import Irregularity
-from .rough import STATISTICS, simulate_rough
-from .simulate import check_case, resolve_speed
+from .runs.rough import STATISTICS, simulate_rough
+from .runs.steady import check_case, resolve_speed
 
 __all__ = ["MonteCarloResult", "monte_carlo", "PERCENTILES", "sample_statistics"]
 
@@ -57,7 +57,7 @@ class MonteCarloResult:
     coupling : str
     master_seed : int
     values : dict
-        Statistic -> ndarray (n_samples, n_cars) (:data:`maglevsim.rough.STATISTICS`).
+        Statistic -> ndarray (n_samples, n_cars) (:data:`maglevsim.runs.rough.STATISTICS`).
     iso_band, en_band : list of list of str
         Per sample, per car.
     profile_rms : ndarray (n_samples,)

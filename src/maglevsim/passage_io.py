@@ -1,6 +1,6 @@
 """A single passage's results as files: an xarray Dataset / netCDF file and CSV tables.
 
-:func:`passage_to_xarray` lays out a :class:`~maglevsim.passage.PassageResult`: the vehicle's
+:func:`passage_to_xarray` lays out a :class:`~maglevsim.runs.passage.PassageResult`: the vehicle's
 histories on ``time`` (as :func:`maglevsim.io.result_to_xarray` does for a steady run), the
 per-unit peaks on ``(unit, obs)`` (a single span has one observation point: the second is
 NaN) and each unit's modal history as ``unit<u>_modal`` on ``(unit<u>_mode, unit<u>_time)``
@@ -23,7 +23,7 @@ __all__ = ["passage_to_xarray", "save_passage", "peaks_csv", "passage_histories_
 
 
 def passage_to_xarray(res):
-    """The Dataset of a :class:`~maglevsim.passage.PassageResult` (SI units in attributes)."""
+    """The Dataset of a :class:`~maglevsim.runs.passage.PassageResult` (SI units in attributes)."""
     import xarray as xr
 
     from ._version import __version__

@@ -1,13 +1,13 @@
 """Speed sweeps and design studies of single passages over a viaduct as built (issue 11).
 
-:func:`sweep_passage` runs :func:`maglevsim.passage.simulate_passage` once per constant speed
+:func:`sweep_passage` runs :func:`maglevsim.runs.passage.simulate_passage` once per constant speed
 and keeps, per speed, the flat metrics of :func:`passage_metrics` in a
 :class:`PassageSweep`; :func:`maglevsim.study.run` runs a study whose base case has a
 ``[passage]`` table through :func:`run_study` (a grid over any case parameter, the
 passage's included: ``passage.approach``, ``passage.exit``, ``passage.units.<i>.<key>``).
 Both use the sweep's runner, :func:`maglevsim.sweep.run_points`, with the point kind
 :func:`point_kind` (serial, processes, Dask, checkpoints, progress, Ctrl-C: one code path;
-results bit for bit those of :func:`~maglevsim.passage.simulate_passage`).
+results bit for bit those of :func:`~maglevsim.runs.passage.simulate_passage`).
 
 Metrics per point (:func:`passage_metrics`, the one function that makes them; every name
 flows through to the Dataset, the CSV and the plots without being listed elsewhere):
@@ -33,7 +33,7 @@ flows through to the Dataset, the CSV and the plots without being listed elsewhe
 * ``duration`` (s) and ``steps``.
 
 Bounded work: before any point runs, every point is costed by
-:func:`maglevsim.passage.passage_plan` (its steps and memory against the case's
+:func:`maglevsim.runs.passage.passage_plan` (its steps and memory against the case's
 ``solver.max_steps`` / ``max_memory``, naming the speed); then the points' steps in all
 against ``max_steps`` and the memory of the passages that run at a time (one per worker)
 against ``max_memory`` (:func:`check_budget`).
@@ -132,7 +132,7 @@ def passage_metrics(res) -> dict[str, float]:
 
     Parameters
     ----------
-    res : maglevsim.passage.PassageResult
+    res : maglevsim.runs.passage.PassageResult
 
     Returns
     -------
@@ -211,7 +211,7 @@ def _check(metrics: dict) -> str | None:
 def _run_point(payload: tuple) -> dict:
     """Work function of every scheduler: ``(case, coupling, speed, viaduct, metrics)`` in,
     the point's metrics out (plain data)."""
-    from .passage import simulate_passage
+    from .runs.passage import simulate_passage
 
     case, coupling, speed, viaduct, metrics = payload
     res = simulate_passage(case, viaduct, speed, coupling=coupling)
@@ -239,7 +239,7 @@ def check_budget(items: list[tuple], *, workers: int = 1, where: Callable[[int],
                  | None = None) -> list:
     """Cost every point before any runs; refuse a sweep or study beyond its budget.
 
-    Each point by :func:`maglevsim.passage.passage_plan` (its steps against its case's
+    Each point by :func:`maglevsim.runs.passage.passage_plan` (its steps against its case's
     ``solver.max_steps``, its memory against ``max_memory``); then all points' steps together
     against the smallest ``max_steps`` of their cases, and the memory of ``workers``
     passages at a time (the largest) against the smallest ``max_memory``.
@@ -261,7 +261,7 @@ def check_budget(items: list[tuple], *, workers: int = 1, where: Callable[[int],
     BudgetExceeded
         Naming ``max_steps`` or ``max_memory``, and the point.
     """
-    from .passage import passage_plan
+    from .runs.passage import passage_plan
 
     def name(i: int) -> str:
         return where(i) if where is not None else f"speed {items[i][2]:g} m/s"
@@ -440,7 +440,7 @@ def sweep_passage(case, viaduct, speed: Sequence[float] | np.ndarray, *,
     """
     from .errors import check_choice, check_instance, check_int, check_path
     from .model.viaduct import Viaduct
-    from .simulate import check_case
+    from .runs.steady import check_case
     from .solver import get_scheme
     from .sweep import (
         SCHEDULERS,

@@ -28,8 +28,8 @@ from . import comfort, variants
 from .claims import Claim, check_claims  # the claims' entry point stays here
 from .errors import check_choice
 from .model import presets
-from .results import Result
-from .simulate import simulate
+from .runs.result import Result
+from .runs.steady import simulate
 from .sweep import SweepResult, sweep
 
 __all__ = ["StudySettings", "Study", "run_study", "paper_sweeps", "check_claims", "FIGURES",

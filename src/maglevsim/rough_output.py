@@ -22,7 +22,7 @@ from .errors import ParameterError
 
 __all__ = ["run_rough", "ROUGH_PLOTS"]
 
-#: plots written by ``--out``: (kind for :meth:`maglevsim.rough.RoughResult.plot`, file)
+#: plots written by ``--out``: (kind for :meth:`maglevsim.runs.rough.RoughResult.plot`, file)
 ROUGH_PLOTS = (("profile", "profile.png"), ("profile_psd", "profile_psd.png"),
                ("acceleration_psd", "acceleration_psd.png"), ("history", "history.png"))
 
@@ -54,7 +54,7 @@ def _print_single(res, label: str) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    from .rough import STATISTICS
+    from .runs.rough import STATISTICS
 
     s = res.summary()
     band = ("" if s["spectrum"] in ("", "harmonic", "given")
@@ -84,7 +84,7 @@ def _print_mc(mc, label: str) -> None:
     from rich.table import Table
 
     from .montecarlo import PERCENTILES
-    from .rough import STATISTICS
+    from .runs.rough import STATISTICS
 
     irr = mc.case.irregularity
     title = (f"{label}: Monte Carlo, {mc.samples} samples of master seed {mc.master_seed}, "
@@ -105,7 +105,7 @@ def run_rough(case, label: str, *, speed, speed_ratio, coupling: str, dt, as_jso
     """The rough branch of ``maglevsim run`` (module docstring); ``criterion``: a PSD
     criterion file drawn on the acceleration PSD (checked before the run)."""
     from .montecarlo import monte_carlo
-    from .rough import simulate_rough
+    from .runs.rough import simulate_rough
 
     if criterion is not None:
         from .comfort import load_criterion

@@ -47,7 +47,7 @@ per-magnet values scale). Each axis value is checked against the parameter table
 (:func:`maglevsim.sweep.run_points`: process pool, Dask, checkpoints; bit for bit the
 serial result) and returns one :class:`xarray.Dataset` with a dimension per axis (plus ``xi``
 and ``car`` where a metric has them) holding every metric of
-:data:`maglevsim.schema.SWEEP_FIELDS`, ``max_deflection_ratio``, the speed ratio, v_c and y_m
+:data:`maglevsim.runs.schema.SWEEP_FIELDS`, ``max_deflection_ratio``, the speed ratio, v_c and y_m
 of each point; the study file's text and the version are attributes. :func:`save` /
 :func:`load` write and read it as netCDF.
 

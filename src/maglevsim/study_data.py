@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from . import schema
 from .errors import ParameterError
+from .runs import schema
 from .study import _GRAVITY, OPERATING, Axis, Study, axis_names
 
 __all__ = ["save", "load", "design_dims", "checks", "feasible", "optimum"]

@@ -9,7 +9,7 @@ its master seed, all points' samples handed together to :func:`maglevsim.sweep.r
 ``"irregularity.spectrum" = ["fra-3", "fra-4", "fra-5"]``).
 
 The Dataset: dimensions the axes, ``car`` and ``sample``; for each statistic of
-:data:`maglevsim.rough.STATISTICS` its mean over the samples under the statistic's own name
+:data:`maglevsim.runs.rough.STATISTICS` its mean over the samples under the statistic's own name
 (``a_w``, ``sperling_wz``: the study's ``a_w_limit`` / ``sperling_limit`` and
 ``plotting.study``'s ``a_w`` / ``sperling_wz`` metrics then read them), ``<name>_std``
 (ddof 1), ``<name>_p5``, ``<name>_p50``, ``<name>_p95`` and every sample's value
@@ -49,7 +49,7 @@ def run(study, items: list, *, workers: int = 1, scheduler: str = "processes",
 
     from .errors import ParameterError
     from .montecarlo import PERCENTILES, sample_statistics
-    from .rough import STATISTICS
+    from .runs.rough import STATISTICS
     from .sweep import run_points
 
     for key in study.limits:  # never dropped silently: only the comfort limits apply here

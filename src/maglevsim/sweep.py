@@ -56,7 +56,6 @@ from typing import Any
 
 import numpy as np
 
-from . import schema
 from .errors import (
     ParameterError,
     brief,
@@ -68,8 +67,9 @@ from .errors import (
 )
 from .files import atomic_write
 from .model.case import Case
-from .results import Result
-from .simulate import check_case, simulate
+from .runs import schema
+from .runs.result import Result
+from .runs.steady import check_case, simulate
 from .solver import get_scheme
 from .sweep_result import _FIELDS, METRICS, SweepResult
 
@@ -87,7 +87,7 @@ class CheckpointWarning(UserWarning):
     its point is recomputed."""
 # ---------------------------------------------------------------------------------- points
 class Point:
-    """One run as the ``point`` functions of :data:`maglevsim.schema.SWEEP_FIELDS` see it.
+    """One run as the ``point`` functions of :data:`maglevsim.runs.schema.SWEEP_FIELDS` see it.
 
     Attributes
     ----------
@@ -118,7 +118,7 @@ class Point:
 
 def point_metrics(res: Result) -> dict:
     """The per-speed metrics a :class:`SweepResult` keeps, from one run, as a JSON-able dict
-    (one entry per field of :data:`maglevsim.schema.SWEEP_FIELDS`).
+    (one entry per field of :data:`maglevsim.runs.schema.SWEEP_FIELDS`).
 
     JSON keeps floats exactly (``repr`` round trip), so a checkpointed point reads back
     bit for bit.
@@ -156,7 +156,7 @@ def _callable_name(fn: Callable | None) -> str | None:
 
 def point_key(case: Case, coupling: str, speed: float, metrics: Callable | None = None) -> str:
     """Hash naming a point's checkpoint: of the whole case, the coupling, the speed, the
-    extra-metrics function, the fields of :data:`maglevsim.schema.SWEEP_FIELDS` and the
+    extra-metrics function, the fields of :data:`maglevsim.runs.schema.SWEEP_FIELDS` and the
     maglevsim version."""
     from ._version import __version__
 
@@ -207,7 +207,7 @@ def _value_ok(f: schema.Field, value: Any, sizes: dict[str, int]) -> str | None:
 def _checkpoint_problem(doc: Any, key: str, sizes: dict[str, int],
                         check: Callable[[dict], str | None] | None = None) -> str | None:
     """What makes a checkpoint untrustworthy, or None (``check``: a :class:`PointKind`'s
-    check of the metrics, instead of the fields of :data:`maglevsim.schema.SWEEP_FIELDS`)."""
+    check of the metrics, instead of the fields of :data:`maglevsim.runs.schema.SWEEP_FIELDS`)."""
     if not isinstance(doc, dict) or doc.get("key") != key:
         return "it is not the checkpoint of this point"
     payload = {k: v for k, v in doc.items() if k != "sha256"}
@@ -238,7 +238,7 @@ def _read_checkpoint(path: Path, key: str, case: Case | None = None,
     then with a one-line warning, and the point is recomputed).
 
     A file is trusted when it names ``key``, its SHA-256 checksum matches its content and every
-    field of :data:`maglevsim.schema.SWEEP_FIELDS` has the type and (given ``case``) the
+    field of :data:`maglevsim.runs.schema.SWEEP_FIELDS` has the type and (given ``case``) the
     length of the schema.
     """
     try:

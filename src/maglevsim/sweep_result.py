@@ -1,5 +1,5 @@
 """The result of a sweep over speed: :class:`SweepResult` (its arrays declared once by
-:data:`maglevsim.schema.SWEEP_FIELDS`), and the metric names it knows.
+:data:`maglevsim.runs.schema.SWEEP_FIELDS`), and the metric names it knows.
 
 Split from :mod:`maglevsim.sweep` (which runs the points and builds the result); both names
 are re-exported there.
@@ -12,15 +12,15 @@ from typing import Any
 
 import numpy as np
 
-from . import schema
 from .errors import ParameterError, check_choice, check_int, check_range
 from .model.case import Case
 from .model.vehicle import GRAVITY
+from .runs import schema
 
 __all__ = ["SweepResult", "METRICS"]
 
 #: the metrics over speed that :meth:`SweepResult.metric` knows: name -> (units, long name);
-#: ``deflection_ratio`` and the ``metric`` names of :data:`maglevsim.schema.SWEEP_FIELDS`
+#: ``deflection_ratio`` and the ``metric`` names of :data:`maglevsim.runs.schema.SWEEP_FIELDS`
 METRICS = {
     "deflection_ratio": ("1", "max |w| / y_m"),
     **{f.metric: (f.units, f.long_name) for f in schema.SWEEP_FIELDS if f.metric},
@@ -37,7 +37,7 @@ class SweepResult:
     """Summary metrics of the steady-state passage at each speed of a sweep.
 
     Arrays have speed as their first axis, in the order the speeds were given. Every field of
-    :data:`maglevsim.schema.SWEEP_FIELDS` is an attribute (kept in :attr:`data`). Equality
+    :data:`maglevsim.runs.schema.SWEEP_FIELDS` is an attribute (kept in :attr:`data`). Equality
     (``==``) compares the case, the coupling and every array exactly.
 
     Attributes
@@ -49,7 +49,7 @@ class SweepResult:
     static_deflection : float
         y_m = W L^3 / (48 EI) with W the whole vehicle's weight, m.
     data : dict of str -> ndarray
-        One array per field of :data:`~maglevsim.schema.SWEEP_FIELDS`, readable as attributes:
+        One array per field of :data:`~maglevsim.runs.schema.SWEEP_FIELDS`, readable as attributes:
     speed : ndarray, (n_speed,)
         m/s.
     max_deflection : ndarray, (n_speed, n_obs)
@@ -269,7 +269,7 @@ class SweepResult:
 
     # ------------------------------------------------------------------ display, pandas
     def _summary_rows(self) -> list[tuple[str, str]]:
-        from .results import _g, case_line
+        from .runs.result import _g, case_line
 
         n = len(self)
         rows = [("case", case_line(self.case, self.coupling))]
@@ -298,7 +298,7 @@ class SweepResult:
                 + "\n".join(f"  {k}: {v}" for k, v in rows[1:]) + ">")
 
     def _repr_html_(self) -> str:
-        from .results import html_table
+        from .runs.result import html_table
 
         return html_table("maglevsim SweepResult", self._summary_rows())
 

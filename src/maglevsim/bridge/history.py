@@ -96,7 +96,7 @@ def loads_on_unit(result, unit=None) -> tuple[np.ndarray, np.ndarray, float]:
     Parameters
     ----------
     result : Result or PassageResult
-        A steady run (its reported unit) or a single passage (:mod:`maglevsim.passage`).
+        A steady run (its reported unit) or a single passage (:mod:`maglevsim.runs.passage`).
     unit : int or UnitResponse, optional
         For a passage: the unit (its index in ``result.units``, or the response itself).
 
@@ -126,13 +126,13 @@ def loads_on_unit(result, unit=None) -> tuple[np.ndarray, np.ndarray, float]:
 
 
 def passage_unit(result, unit):
-    """The :class:`~maglevsim.passage.UnitResponse` of ``result`` named by ``unit`` (its index
+    """The :class:`~maglevsim.runs.passage.UnitResponse` of ``result`` named by ``unit`` (its index
     or itself); a one-line :class:`ParameterError` otherwise."""
-    from ..passage import PassageResult, UnitResponse
+    from ..runs.passage import PassageResult, UnitResponse
 
     if not isinstance(result, PassageResult):
         raise ParameterError("result", Shown(f"<{type(result).__name__}>"),
-                             "a maglevsim.Result or a maglevsim.passage.PassageResult")
+                             "a maglevsim.Result or a maglevsim.runs.passage.PassageResult")
     if isinstance(unit, UnitResponse):
         if not any(unit is u for u in result.units):
             raise ParameterError("unit", Shown(f"<UnitResponse {unit.index}>"),

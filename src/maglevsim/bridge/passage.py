@@ -1,6 +1,6 @@
 """Bridge quantities of a single passage over a viaduct as built (issue 11).
 
-:func:`passage_quantities` takes a :class:`~maglevsim.passage.PassageResult` and returns a
+:func:`passage_quantities` takes a :class:`~maglevsim.runs.passage.PassageResult` and returns a
 :class:`PassageBridge`: for every unit (or the ones asked for) a :class:`UnitBridge`, the
 :class:`~.quantities.BridgeResult` of that unit computed by the one code path of
 :func:`.history.unit_history` from the unit's own modal history (passage and free vibration,
@@ -147,7 +147,7 @@ class UnitBridge(BridgeResult):
 @dataclasses.dataclass(frozen=True)
 class UnitCase:
     """The case of one unit of a passage whose case has no guideway (a rigid-contact
-    vehicle's :class:`~maglevsim.contact_passage.RigidCase`): what a :class:`BridgeResult`
+    vehicle's :class:`~maglevsim.runs.contact.RigidCase`): what a :class:`BridgeResult`
     reads (the vehicle's static loads and offsets, the unit)."""
 
     vehicle: object
@@ -460,11 +460,11 @@ def passage_quantities(passage_result, x=None, *, units=None, n_modes: int | Non
     >>> s["n_units"], round(s["daf_moment"], 2), s["governing_unit_daf_moment"]
     (2, 1.15, 0)
     """
-    from ..passage import PassageResult
+    from ..runs.passage import PassageResult
     from .checks import Check, load_checks
 
     check_instance("passage_result", passage_result, PassageResult,
-                   "a maglevsim.passage.PassageResult (maglevsim.simulate_passage)")
+                   "a maglevsim.runs.passage.PassageResult (maglevsim.simulate_passage)")
     res = passage_result
     static_correction = check_bool("static_correction", static_correction)
     picked = _selected(res, units)

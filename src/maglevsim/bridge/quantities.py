@@ -344,7 +344,7 @@ def quantities(result, x=None, *, n_modes: int | None = None, static_correction:
     1.3
     """
     from ..errors import check_instance
-    from ..results import Result
+    from ..runs.result import Result
 
     check_instance("result", result, Result, "a maglevsim.Result")
     static_correction = check_bool("static_correction", static_correction)

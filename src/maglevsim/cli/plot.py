@@ -29,7 +29,7 @@ def plot_command(file: Path, kind: str | None, out: Path, dpi: float = 120) -> N
     """Draw a figure from a file written by 'maglevsim sweep', 'maglevsim run --out'
     (DIR/result.nc) or maglevsim.io.save."""
     from ..io import load
-    from ..results import Result
+    from ..runs.result import Result
 
     figure_format("--out", out)
     obj = load(file)

@@ -361,7 +361,7 @@ def run_command(case_file: Path | None, preset: str | None, n_cars: int | None,
         except ParameterError as exc:
             raise exc.renamed(names) from None
         return
-    from ..simulate import LagWarning, simulate  # the solver and numba: here, not for --help
+    from ..runs.steady import LagWarning, simulate  # the solver and numba: here, not for --help
 
     compile_notice()
     show_bar = not as_json and sys.stderr.isatty()
@@ -454,14 +454,14 @@ def presets_command() -> None:
     width = max(len(name) for name in [*vehicles.LIBRARY, *vehicles.NOT_YET])
     for name in vehicles.LIBRARY:
         click.echo(f"{name:<{width}}  {vehicles.get(name).model}")
-    from ..contact import RIGID_MODELS  # numpy only
+    from ..model.contact import RIGID_MODELS  # numpy only
 
     for name in vehicles.NOT_YET:
         click.echo(f"{name:<{width}}  {RIGID_MODELS[name]}; with --passage only")
 
 
 # ------------------------------------------------------------------ single passage (issue 11)
-# ``run CASE.toml`` with a [passage] table, or ``--passage``: maglevsim.passage; the library is
+# ``run CASE.toml`` with a [passage] table, or ``--passage``: maglevsim.runs.passage; the library is
 # imported inside passage_command (start-up)
 def passage_command(case_file: Path | None, given: dict[str, Any], *, speed: float | None,
                     speed_ratio: float | None, coupling: str, dt: float | None,
@@ -469,7 +469,7 @@ def passage_command(case_file: Path | None, given: dict[str, Any], *, speed: flo
                     vehicle: str | None = None, bridge: RunFeatures | None = None,
                     **overrides: Any) -> None:
     """Run and report a single passage (``run --passage``); ``vehicle``: ``--vehicle NAME``,
-    a library vehicle instead of the case's (a rigid contact: :mod:`maglevsim.contact_passage`);
+    a library vehicle instead of the case's (a rigid contact: :mod:`maglevsim.runs.contact`);
     ``bridge``: the ``--bridge`` options, its bridge quantities
     (:mod:`maglevsim.passage_bridge_output`)."""
     names = option_names(given)
@@ -506,9 +506,9 @@ def passage_command(case_file: Path | None, given: dict[str, Any], *, speed: flo
                              "in the case file")
     rigid = None
     if vehicle is not None:  # --vehicle NAME: a rigid contact, or a vehicle of the library
-        from ..contact import RIGID_LIBRARY  # numpy only
         from ..errors import check_choice
         from ..model import vehicles
+        from ..model.contact import RIGID_LIBRARY  # numpy only
 
         check_choice("--vehicle", vehicle, [*vehicles.LIBRARY, *RIGID_LIBRARY])
         if vehicle in RIGID_LIBRARY:
@@ -530,12 +530,12 @@ def passage_command(case_file: Path | None, given: dict[str, Any], *, speed: flo
         pbc.check_viaduct(viaduct)
     if out is not None:
         prepare_out(out)
-    from ..passage import simulate_passage  # the solver and numba: here, not for --help
+    from ..runs.passage import simulate_passage  # the solver and numba: here, not for --help
 
     compile_notice()
     try:
         if rigid is not None:
-            from ..contact_passage import simulate_passage as simulate_rigid
+            from ..runs.contact import simulate_passage as simulate_rigid
 
             res = simulate_rigid(rigid, viaduct, speed, profile=profile, coupling=coupling,
                                  dt=dt, solver=case.solver, name=case.name)
@@ -585,7 +585,7 @@ def _file_hovers(case_file: Path | None) -> bool:
 
 def _run_options(case_file: Path | None):
     from ..config_ems import run_options
-    from ..ems.run import EmsRun
+    from ..runs.ems import EmsRun
 
     if case_file is None:
         return EmsRun()
@@ -624,9 +624,9 @@ def _run_ems(case, label: str, case_file: Path | None, *, hover: bool, speed: fl
         return
     if out is not None:
         prepare_out(out)
-    from ..ems.run import hover as run_hover
-    from ..ems.run import transit
-    from ..simulate import resolve_speed
+    from ..runs.ems import hover as run_hover
+    from ..runs.ems import transit
+    from ..runs.steady import resolve_speed
 
     compile_notice()
     if hover:

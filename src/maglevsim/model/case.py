@@ -103,7 +103,7 @@ class Case:
         ``None`` (default): the passive Cai-Chen primary, results unchanged.
     irregularity : Irregularity, optional
         A rough guideway (:mod:`maglevsim.model.irregularity`): the case is then run over a fixed
-        length by :func:`maglevsim.rough.simulate_rough`. Default None: the smooth guideway.
+        length by :func:`maglevsim.runs.rough.simulate_rough`. Default None: the smooth guideway.
 
     Raises
     ------

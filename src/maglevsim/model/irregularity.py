@@ -275,7 +275,7 @@ def run_length(irr: Irregularity, vehicle, guideway, speed: float) -> tuple[int,
         name, value = "length", float(irr.length if irr.length is not None else length)
     total = K * Lu
     # at least 8 recorded samples and two periods of the slowest band wavelength are checked
-    # where the band is known (:func:`maglevsim.rough.check_band`); here: something is left
+    # where the band is known (:func:`maglevsim.runs.rough.check_band`); here: something is left
     if settle >= total:
         raise ParameterError(
             "settle", irr.settle if irr.settle is not None else round(settle, 6),

@@ -39,9 +39,9 @@ with ``F_j`` the force of contact ``j`` on the guideway (upward positive) at
 
 The rigid-contact models (the moving mass, the sprung mass directly on the guideway with no
 unsprung mass, Biggs' two-mass vehicle with a rigid unsprung contact) need the contact as a
-constraint, not a spring: :mod:`maglevsim.contact`. They run single passages only
+constraint, not a spring: :mod:`maglevsim.model.contact`. They run single passages only
 (``maglevsim run CASE.toml --vehicle NAME --passage`` over the case's ``[passage]`` viaduct,
-:func:`maglevsim.contact.simulate_passage`; ``contact.passage`` over one unit); they are not
+:func:`maglevsim.runs.contact.simulate_passage`; ``contact.passage`` over one unit); they are not
 yet presets of :func:`maglevsim.simulate`'s steady state: :func:`get` refuses their names with
 a one-line "not yet" error naming the single passage as the way.
 """
@@ -149,7 +149,7 @@ LIBRARY: dict[str, Callable[..., VehiclePreset]] = {
 #: models named by issue 11 that the library does not provide yet, with the reason
 _RIGID = ("a rigid contact: not yet the steady state of simulate(); a single passage is: "
           "'maglevsim run CASE.toml --vehicle {0} --passage', or "
-          "maglevsim.contact.simulate_passage({0!r}, viaduct, speed)")
+          "maglevsim.runs.contact.simulate_passage({0!r}, viaduct, speed)")
 NOT_YET = {name: _RIGID.format(name) for name in ("moving-mass", "sprung-mass", "biggs")}
 
 

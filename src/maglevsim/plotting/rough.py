@@ -1,4 +1,4 @@
-"""Plots of a rough-guideway run (:class:`maglevsim.rough.RoughResult`).
+"""Plots of a rough-guideway run (:class:`maglevsim.runs.rough.RoughResult`).
 
 * ``"profile"``: r(x), mm, over the run;
 * ``"profile_psd"``: the profile's periodogram (Welch) against the target spectrum

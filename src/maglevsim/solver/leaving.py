@@ -36,7 +36,7 @@ first step of a call, where the driver may have released the unit (its slot zero
 reloaded) just before: the driver then passes the state of every slot at that instant as it
 was before the release (``q0``, ``qd0``) and, for a viaduct, the slots' modal data then
 (``gw0``). The rigid contact (``INTERFACE_RIGID``) is not rewritten: its contact DOF *is* the
-guideway's state (``maglevsim.contact`` records its own leaving instant).
+guideway's state (``maglevsim.model.contact`` records its own leaving instant).
 """
 
 from __future__ import annotations

@@ -406,7 +406,7 @@ def advance(model, n_steps, st, h):
                 rcurv[n] = (gw.lam[n] / gw.span) ** 2
     racc = mo.accel if mo.kind != 0 else 0.0
     n_itf = 0 if rigid else nmag  # the rigid contact replaces the per-magnet interface loop
-    # on a viaduct as built (per_slot; maglevsim.contact_passage) the curvatures come per row
+    # on a viaduct as built (per_slot; maglevsim.runs.contact) the curvatures come per row
     # (_rigid_curv_viaduct) and 1/(m L) per slot
     RDD = np.zeros((3 * nmag if rigid and per_slot else 0, nm))
     # _rigid_stage's work arrays, the contact masses and the series' curvatures

@@ -161,7 +161,7 @@ def run_passage(vehicle, viaduct, segments, scheme: Scheme, dt_max: float, obs_x
     start : {"equilibrium", "rest"}
     base_model : Model, optional
         A model built by the caller, whose vehicle and extension points are used instead of
-        those built from ``vehicle`` (a rigid-contact vehicle, :mod:`maglevsim.contact_passage`:
+        those built from ``vehicle`` (a rigid-contact vehicle, :mod:`maglevsim.runs.contact`:
         its kernel arrays and ``INTERFACE_RIGID``); its guideway and controls are replaced by
         the viaduct's and the call's. ``vehicle`` then needs only ``n_dof``,
         ``n_magnets_total``, ``magnet_offsets``, ``length_loaded`` and

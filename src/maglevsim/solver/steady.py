@@ -55,7 +55,7 @@ Chunk = History
 class Record:
     """What the driver keeps of one unit period for the Result: the vehicle's histories at
     every ``record_every``-th step (first axis time). A field is set to ``None`` once it has
-    been copied into the Result (:func:`maglevsim.simulate.simulate`)."""
+    been copied into the Result (:func:`maglevsim.runs.steady.simulate`)."""
 
     y: np.ndarray | None  # (n_kept, n_vehicle)
     yd: np.ndarray | None
@@ -66,7 +66,7 @@ class Record:
 
 @dataclass
 class SteadyRun:
-    """What the driver hands to :class:`maglevsim.results.Result` (raw arrays, SI).
+    """What the driver hands to :class:`maglevsim.runs.result.Result` (raw arrays, SI).
 
     ``chunks`` are the kept unit periods (:class:`Record`, the reported passage, or the whole
     run with ``keep_history``); ``unit_q`` is the modal history of the reported unit over its

@@ -26,7 +26,7 @@ without touching :func:`~.steady.run_steady`:
 
 With extra states (EMS controllers: extension point 1) they are part of the entry state here
 (unscaled, A for currents), since the map acts on them too. An EMS case (``case.ems``) gets
-the EMS kernel's extension points (as :func:`maglevsim.ems.run.transit`); only its states that
+the EMS kernel's extension points (as :func:`maglevsim.runs.ems.transit`); only its states that
 feed back (current; gap integral and filtered rate of "pid") are in the map.
 """
 

@@ -1,7 +1,7 @@
 """The stability of a periodic steady state, reported with the result that reached it.
 
 A steady-state run (:func:`maglevsim.simulate`) and an EMS transit at speed
-(:func:`maglevsim.ems.run.transit`) can carry the spectral radius ``rho`` of the unit-to-unit
+(:func:`maglevsim.runs.ems.transit`) can carry the spectral radius ``rho`` of the unit-to-unit
 map at their speed (:func:`maglevsim.stability.monodromy.monodromy`: the monodromy over one unit
 period, Floquet). The number is that function's, unchanged; this module decides whether to
 compute it (its cost), which method (difference columns up to

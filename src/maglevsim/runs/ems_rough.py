@@ -1,7 +1,7 @@
 """An EMS train at speed over a rough guideway (``case.irregularity``): the run and its
 statistics.
 
-:func:`rough_transit` runs the EMS kernel (:func:`maglevsim.ems.run.transit`'s driver) over
+:func:`rough_transit` runs the EMS kernel (:func:`maglevsim.runs.ems.transit`'s driver) over
 the run length of the irregularity (:func:`maglevsim.model.irregularity.run_length`: whole units,
 the settling length left out of the statistics), the profile under every magnet through
 extension point 3 (:func:`maglevsim.model.irregularity.profile_of`, the same profile a passive
@@ -11,7 +11,7 @@ static equilibrium it starts from makes every gap ``delta0`` with the profile un
 
 Statistics after the settling length (:data:`STATISTICS`): per magnet the least gap margin
 (``min(gap - gap_min, gap_max - gap)``), the least gap, the r.m.s. current and the r.m.s. of
-its fluctuation; per car the ride statistics of :func:`maglevsim.rough.ride_statistics`
+its fluctuation; per car the ride statistics of :func:`maglevsim.runs.rough.ride_statistics`
 (r.m.s. and max car-body acceleration, ISO 2631-1 a_w and band, Sperling Wz, EN 12299 N_MV
 and band), computed by that function. A run ended by an event (contact, loss of levitation,
 a limit) has its status and no statistics.
@@ -29,12 +29,12 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..model.case import Case
-from .result import EmsResult
+from .ems_result import EmsResult
 
 __all__ = ["rough_transit", "EmsRoughResult", "STATISTICS"]
 
 #: the magnets' statistics after settling: name -> (units, long name); the cars' are those
-#: of :data:`maglevsim.rough.STATISTICS`
+#: of :data:`maglevsim.runs.rough.STATISTICS`
 STATISTICS: dict[str, tuple[str, str]] = {
     "min_gap_margin": ("m", "least of gap - gap_min and gap_max - gap"),
     "min_gap": ("m", "least gap"),
@@ -60,7 +60,7 @@ class EmsRoughResult:
     spectrum : str
         What made the profile (a spectrum's name, "harmonic", "given", or "" for a measured one).
     statistics : dict
-        :data:`STATISTICS` per magnet and :data:`maglevsim.rough.STATISTICS` per car (arrays;
+        :data:`STATISTICS` per magnet and :data:`maglevsim.runs.rough.STATISTICS` per car (arrays;
         the bands tuples of str); empty when the run ended by an event.
     """
 
@@ -102,7 +102,7 @@ def rough_transit(case: Case, speed: float | None = None, *, speed_ratio: float 
     gap_error : float
         Initial gap error of every magnet, m.
     stop_at_limits : bool
-        As :func:`maglevsim.ems.run.transit`.
+        As :func:`maglevsim.runs.ems.transit`.
     profile : (ndarray, ndarray), optional
         ``(x, r)`` (m), equally spaced, instead of the irregularity's source; must cover the
         run, ``[-D, K L_u]`` (D: front-to-rear magnet distance). Its slope: central
@@ -118,17 +118,17 @@ def rough_transit(case: Case, speed: float | None = None, *, speed_ratio: float 
         No EMS magnets or no irregularity, Monte Carlo samples, bad input, a run over budget.
     """
     from ..model import irregularity as irm
-    from ..rough import rigid_case
-    from ..simulate import resolve_speed
     from ..solver.model import profile_input
     from ..stability.periodic import not_computed
-    from .run import _check, _drive, _flag, _step
+    from .ems import _check, _drive, _flag, _step
+    from .rough import rigid_case
+    from .steady import resolve_speed
 
     case = _check(case)
     irr = case.irregularity
     if not isinstance(irr, irm.Irregularity):
         raise ParameterError("irregularity", None, "an [irregularity] table for a rough EMS "
-                             "run (maglevsim.ems.run.transit runs the smooth guideway)")
+                             "run (maglevsim.runs.ems.transit runs the smooth guideway)")
     if irr.samples != 1:
         raise ParameterError("samples", irr.samples, "1 for an EMS case (Monte Carlo samples "
                              "of EMS runs: not yet; run the samples one by one with sample =)")
@@ -172,7 +172,7 @@ def rough_transit(case: Case, speed: float | None = None, *, speed_ratio: float 
 
 def _statistics(res: EmsResult, settle_time: float) -> dict[str, Any]:
     """:data:`STATISTICS` per magnet and the cars' ride statistics, after ``settle_time``."""
-    from ..rough import ride_statistics
+    from .rough import ride_statistics
 
     keep = res.time >= settle_time - 1e-12 * max(1.0, settle_time)
     mag = res.case.ems.magnet  # type: ignore[union-attr]

@@ -1,5 +1,5 @@
 """Results of a run: arrays (time last), the case that made them and how they were computed
-(:class:`SolverInfo`); no live models. The fields are declared in :mod:`maglevsim.schema`;
+(:class:`SolverInfo`); no live models. The fields are declared in :mod:`maglevsim.runs.schema`;
 conversion to xarray and files lives in :mod:`maglevsim.io` (imported only when asked for)."""
 
 from __future__ import annotations
@@ -11,13 +11,13 @@ from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
+from ..errors import ParameterError, brief, check_choice, check_nonnegative, check_numbers
+from ..model.case import Case
+from ..model.vehicle import GRAVITY
 from . import schema
-from .errors import ParameterError, brief, check_choice, check_nonnegative, check_numbers
-from .model.case import Case
-from .model.vehicle import GRAVITY
 
 if TYPE_CHECKING:
-    from .stability.periodic import PeriodicStability
+    from ..stability.periodic import PeriodicStability
 
 __all__ = ["Result", "SolverInfo", "run_message"]
 
@@ -60,7 +60,7 @@ def run_message(steady_state: bool, units_simulated: int, change_history: np.nda
 class SolverInfo:
     """How a run was computed: the step, the cost counters and how it ended.
 
-    The fields are :data:`maglevsim.schema.SOLVER_FIELDS`; each is also readable on the
+    The fields are :data:`maglevsim.runs.schema.SOLVER_FIELDS`; each is also readable on the
     :class:`Result` (``res.dt`` is ``res.solver.dt``). Equality (``==``) is exact.
 
     Attributes
@@ -147,7 +147,7 @@ class Result:
     """The steady-state passage of one guideway unit.
 
     Array attributes have time as the last axis. The fields are
-    :data:`maglevsim.schema.RESULT_FIELDS` (plus ``case`` and ``solver``); every field of
+    :data:`maglevsim.runs.schema.RESULT_FIELDS` (plus ``case`` and ``solver``); every field of
     :class:`SolverInfo` is also an attribute (``res.dt``, ``res.units_simulated``,
     ``res.steady_state``, ...). Equality (``==``) compares the case and every field exactly.
 
@@ -347,7 +347,8 @@ class Result:
         """Scalar metrics (SI; accelerations also in g) as a JSON-able dict.
 
         This is the document ``maglevsim run --json`` prints. Deflections are keyed by xi as
-        floats (JSON writes them as ``"0.5"``). The keys of :data:`maglevsim.schema.JSON_ALIASES`
+        floats (JSON writes them as ``"0.5"``). The keys of
+        :data:`maglevsim.runs.schema.JSON_ALIASES`
         (``max_car_accel``, ...) are kept next to their current names for the tools that read
         the JSON. ``"stability"``: :meth:`PeriodicStability.summary
         <maglevsim.stability.periodic.PeriodicStability.summary>` of :attr:`stability` (absent
@@ -443,7 +444,7 @@ class Result:
         Wz, margins against the criteria. Indices other than the PSD do not depend on
         ``duration``; ``duration=0`` uses one period (cheapest).
         """
-        from . import comfort
+        from .. import comfort
 
         if criteria is not None:
             allowed = "None or a list of criterion names or paths (['iso2631-comfort'])"
@@ -478,7 +479,7 @@ class Result:
         >>> ax = res_a.plot(label="coupled")                         # doctest: +SKIP
         >>> res_b.plot(ax=ax, label="uncoupled", linestyle="--")     # doctest: +SKIP
         """
-        from . import plotting
+        from .. import plotting
 
         return plotting.plot_result(self, kind, ax=ax, label=label, **line_kwargs)
 

@@ -124,7 +124,7 @@ RESULT_FIELDS: tuple[Field, ...] = (
     Field("unit_peaks", ("unit", "xi"), "m", "max |w| of each unit released"),
 )
 
-#: :class:`maglevsim.results.SolverInfo`: how the run was computed
+#: :class:`maglevsim.runs.result.SolverInfo`: how the run was computed
 SOLVER_FIELDS: tuple[Field, ...] = (
     Field("dt", (), "s", "RK4 step"),
     Field("dt_criterion", (), "", "criterion that chose dt", "str"),
@@ -215,7 +215,7 @@ FORMAT1_NAMES = {
 
 
 # ---------------------------------------------------------------------------------- EMS runs
-#: the fields of :class:`maglevsim.ems.result.EmsResult` in its netCDF file
+#: the fields of :class:`maglevsim.runs.ems_result.EmsResult` in its netCDF file
 #: (``io.save_ems`` / ``io.load_ems``; kind ``"ems_result"``): histories over (magnet, time)
 EMS_RESULT_FIELDS: tuple[Field, ...] = (
     Field("time", ("time",), "s", "time"),
@@ -244,7 +244,7 @@ EMS_RESULT_FIELDS: tuple[Field, ...] = (
 
 
 # ---------------------------------------------------------------------------------- rough run
-#: :class:`maglevsim.rough.RoughResult`, besides ``case`` (stored as TOML) and ``statistics``
+#: :class:`maglevsim.runs.rough.RoughResult`, besides ``case`` (stored as TOML) and ``statistics``
 #: (:data:`ROUGH_STATISTICS`): a rough-guideway run with its profile, seed, spectrum and band
 ROUGH_FIELDS: tuple[Field, ...] = (
     Field("speed", (), "m/s", "vehicle speed v"),

@@ -24,7 +24,7 @@ from ..errors import ParameterError, check_instance, check_int, check_positive, 
 from ..model.case import Case
 from ..model.params import Param, check_fields
 from ..solver import ems as control
-from .result import EmsResult
+from .ems_result import EmsResult
 
 __all__ = ["hover", "transit", "EmsRun", "RUN"]
 

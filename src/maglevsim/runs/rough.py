@@ -28,12 +28,12 @@ from typing import Any
 
 import numpy as np
 
-from . import comfort
-from .errors import BudgetExceeded, ParameterError, check_callable, check_positive
-from .model.case import Case
-from .model.irregularity import Irregularity, _step_of, profile_of, record_every, run_length
-from .simulate import LagWarning, check_case, resolve_speed
-from .solver import budget
+from .. import comfort
+from ..errors import BudgetExceeded, ParameterError, check_callable, check_positive
+from ..model.case import Case
+from ..model.irregularity import Irregularity, _step_of, profile_of, record_every, run_length
+from ..solver import budget
+from .steady import LagWarning, check_case, resolve_speed
 
 __all__ = ["RoughResult", "simulate_rough", "ride_statistics", "check_cost", "STATISTICS",
            "rigid_case"]
@@ -60,7 +60,7 @@ def _n_mv(acc: np.ndarray, fs: float, settle_time: float) -> tuple[float, str]:
     longitudinal terms are not modelled), and its band
     (:func:`maglevsim.comfort.en12299.mean_comfort`: Wb weighting applied to the whole record,
     the first ``settle_time`` s of the weighted signal dropped, 5-s windows, 95th percentile)."""
-    from .comfort import en12299 as en
+    from ..comfort import en12299 as en
 
     try:
         ci = en.mean_comfort(acc, fs, discard=settle_time)
@@ -237,7 +237,7 @@ class RoughResult:
         ``"vehicle"``: the histories over ``time``; ``"profile"``: x, r."""
         import pandas as pd
 
-        from .errors import check_choice
+        from ..errors import check_choice
 
         which = check_choice("which", which, ("statistics", "vehicle", "profile"))
         if which == "statistics":
@@ -281,7 +281,7 @@ class RoughResult:
     def plot(self, kind: str = "acceleration_psd", ax=None, **kw: Any):
         """Draw with :mod:`maglevsim.plotting.rough` (``"profile"``, ``"profile_psd"``,
         ``"acceleration_psd"``, ``"history"``)."""
-        from .plotting import rough as pr
+        from ..plotting import rough as pr
 
         return pr.plot(self, kind, ax=ax, **kw)
 
@@ -368,9 +368,9 @@ def simulate_rough(case: Case, speed: float | None = None, *, speed_ratio: float
         measured profile shorter than the run, a settling length longer than the run); a run
         over budget (:func:`check_cost`), before anything is integrated.
     """
-    from .solver import System, choose_step, get_scheme, slots_needed
-    from .solver.model import no_extensions, profile_input
-    from .solver.passage import run_units
+    from ..solver import System, choose_step, get_scheme, slots_needed
+    from ..solver.model import no_extensions, profile_input
+    from ..solver.passage import run_units
 
     check_case(case)
     irr = case.irregularity

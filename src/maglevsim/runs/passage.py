@@ -22,11 +22,11 @@ from typing import Any
 
 import numpy as np
 
-from .errors import BudgetExceeded, ParameterError, check_instance, check_positive
-from .model.case import Case
-from .model.guideway import Guideway
-from .model.params import check_plausible
-from .model.viaduct import SpeedProfile, Viaduct
+from ..errors import BudgetExceeded, ParameterError, check_instance, check_positive
+from ..model.case import Case
+from ..model.guideway import Guideway
+from ..model.params import check_plausible
+from ..model.viaduct import SpeedProfile, Viaduct
 
 __all__ = ["simulate_passage", "PassageResult", "UnitResponse", "passage_end", "passage_plan",
            "passage_budget",
@@ -225,8 +225,8 @@ def simulate_passage(case: Case, viaduct: Viaduct, speed: float | None = None, *
     >>> [round(r.deflection_ratio[0.5], 2) for r in res.units]
     [1.04, 1.04]
     """
-    from .errors import check_callable
-    from .solver.single_pass import run_passage
+    from ..errors import check_callable
+    from ..solver.single_pass import run_passage
 
     check_callable("progress", progress, "a function progress(done, total), or None")
     plan = passage_plan(case, viaduct, speed, profile=profile, coupling=coupling, dt=dt)
@@ -286,8 +286,8 @@ def passage_plan(case: Case, viaduct: Viaduct, speed: float | None = None, *,
         For a bad argument; :class:`~maglevsim.errors.BudgetExceeded` (naming ``max_steps``
         or ``max_memory``) for a passage beyond its budget.
     """
-    from .simulate import check_case
-    from .solver import System, choose_step, get_scheme, slots_needed
+    from ..solver import System, choose_step, get_scheme, slots_needed
+    from .steady import check_case
 
     check_case(case)
     check_instance("viaduct", viaduct, Viaduct, "a maglevsim.model.viaduct.Viaduct")
@@ -324,7 +324,7 @@ def passage_budget(vehicle, viaduct: Viaduct, segments, dt_max: float,
     histories (vehicle, and q, q' of at most n_slots loaded units per step), twice (the
     pieces and their concatenation): a bound, not an estimate. ``vehicle``: a Vehicle or a
     rigid-contact vehicle (``n_dof``, ``n_magnets_total``, what ``passage_slots`` reads)."""
-    from .solver.single_pass import passage_slots
+    from ..solver.single_pass import passage_slots
 
     nmag = vehicle.n_magnets_total
     n_steps = sum(max(1, math.ceil(s.duration / dt_max - 1e-9)) for s in segments)

@@ -7,12 +7,12 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .errors import ParameterError, check_callable, check_instance, check_positive
-from .model import plausibility
-from .model.case import Case
-from .model.params import PLAUSIBLE, check_plausible
-from .results import Result, SolverInfo, run_message
-from .solver import System, budget, choose_step, get_scheme, run_steady, slots_needed
+from ..errors import ParameterError, check_callable, check_instance, check_positive
+from ..model import plausibility
+from ..model.case import Case
+from ..model.params import PLAUSIBLE, check_plausible
+from ..solver import System, budget, choose_step, get_scheme, run_steady, slots_needed
+from .result import Result, SolverInfo, run_message
 
 __all__ = ["simulate", "resolve_speed", "check_case", "LagWarning"]
 
@@ -35,7 +35,7 @@ def resolve_speed(case: Case, speed: float | None, speed_ratio: float | None) ->
     ``speed`` may be a :class:`maglevsim.model.viaduct.SpeedProfile` that does not vary (its
     speed); a varying one is refused: the steady state is undefined when the speed varies.
     """
-    from .model.viaduct import SpeedProfile  # numpy only
+    from ..model.viaduct import SpeedProfile  # numpy only
 
     if isinstance(speed, SpeedProfile):
         if speed.varies:
@@ -129,16 +129,16 @@ def simulate(case: Case, speed: float | None = None, *, speed_ratio: float | Non
         raise ParameterError("irregularity", case.irregularity.source,
                              "None for simulate() (the periodic steady state of a smooth "
                              "guideway): a rough guideway runs with "
-                             "maglevsim.rough.simulate_rough (or maglevsim.montecarlo)")
+                             "maglevsim.runs.rough.simulate_rough (or maglevsim.montecarlo)")
     if getattr(case, "ems", None) is not None:  # nor EMS magnets run as the passive primary
         raise ParameterError("ems", "an EmsSuspension", "None for simulate() (the steady "
                              "state of the passive model): EMS magnets run with "
-                             "maglevsim.ems.run.transit (at speed) or hover (at rest)")
+                             "maglevsim.runs.ems.transit (at speed) or hover (at rest)")
     v = resolve_speed(case, speed, speed_ratio)
     scheme = get_scheme(coupling)
     check_callable("progress", progress, "a function progress(units_done, max_units, change), "
                    "or None")
-    from .stability.periodic import check_mode, not_computed, periodic_stability
+    from ..stability.periodic import check_mode, not_computed, periodic_stability
 
     check_mode(stability)
     settings = case.solver
