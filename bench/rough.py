@@ -38,7 +38,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import maglevsim as ms
-from maglevsim.config import load_default_case
+from maglevsim.config.case import load_default_case
 from maglevsim.model.irregularity import Irregularity
 from maglevsim.runs.rough import simulate_rough
 

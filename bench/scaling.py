@@ -43,7 +43,7 @@ from _common import (
 )
 
 import maglevsim as ms
-from maglevsim.config import load_default_case
+from maglevsim.config.case import load_default_case
 
 TARGET = 1.1
 SPEED = 100.0

@@ -99,7 +99,7 @@ def test_solver_does_not_import_plotting_or_cli():
     # first run, scipy where used); what a run imports is checked below
     code = ("import sys, maglevsim.solver, maglevsim; "
             "bad = [m for m in ('matplotlib', 'maglevsim.plotting', 'maglevsim.cli', "
-            "'maglevsim.config', 'click', 'pydantic', 'numba', 'scipy', 'xarray') "
+            "'maglevsim.config.case', 'click', 'pydantic', 'numba', 'scipy', 'xarray') "
             "if m in sys.modules]; "
             "print(','.join(bad)); sys.exit(1 if bad else 0)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
@@ -110,7 +110,7 @@ def test_a_run_does_not_import_plotting_config_or_xarray():
     code = ("import sys, maglevsim as ms; "
             "ms.simulate(ms.presets.cai_chen(n_modes=2), speed=100.0, coupling='uncoupled'); "
             "bad = [m for m in ('matplotlib', 'maglevsim.plotting', 'maglevsim.cli', "
-            "'maglevsim.config', 'click', 'pydantic', 'xarray', 'scipy.signal', "
+            "'maglevsim.config.case', 'click', 'pydantic', 'xarray', 'scipy.signal', "
             "'scipy.optimize') if m in sys.modules]; "
             "print(','.join(bad)); sys.exit(1 if bad else 0)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)

@@ -2,7 +2,7 @@
 the estimates against what a run allocates; recording that grows with what is kept.
 
 One table of bad inputs (issue 8, section 1), each run through the Python API and, where the
-value can be written there, a case file (:func:`maglevsim.config.load_case`) and the CLI
+value can be written there, a case file (:func:`maglevsim.config.case.load_case`) and the CLI
 (in-process, exit code 2, one ``error:`` line).
 """
 
@@ -19,7 +19,7 @@ from click.testing import CliRunner
 
 import maglevsim as ms
 from maglevsim.cli import cli
-from maglevsim.config import case_to_toml, load_case
+from maglevsim.config.case import case_to_toml, load_case
 from maglevsim.errors import BudgetExceeded, ParameterError
 from maglevsim.model.params import PLAUSIBLE
 from maglevsim.runs.steady import LagWarning

@@ -15,7 +15,7 @@ from click.testing import CliRunner
 import maglevsim as ms
 from maglevsim.cli import cli
 from maglevsim.cli import run as cli_run
-from maglevsim.config import apply_overrides, load_case
+from maglevsim.config.case import apply_overrides, load_case
 
 #: the module `maglevsim run` takes simulate() from when it runs (imported there, not at the top)
 sim_module = importlib.import_module("maglevsim.runs.steady")

@@ -18,7 +18,7 @@ from maglevsim import io, plotting
 from maglevsim.cli import cli
 from maglevsim.cli import example as cli_example
 from maglevsim.cli import sweep as cli_sweep
-from maglevsim.config import case_from_dict, load_case, load_default_case
+from maglevsim.config.case import case_from_dict, load_case, load_default_case
 from maglevsim.sweep import SweepResult, sweep
 
 FAST = ["--preset", "cai-chen", "--cars", "1", "--magnets", "1", "--modes", "3",

@@ -326,7 +326,7 @@ def test_comfort_module_stands_alone():
     mods = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
     mods |= {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
     assert not {m for m in mods if m and m.split(".")[0] in {"matplotlib", "click", "pydantic"}}
-    assert "config" not in mods and "maglevsim.config" not in mods
+    assert "config" not in mods and "maglevsim.config.case" not in mods
     code = ("import sys, maglevsim.comfort; "
             "print(any(m in sys.modules for m in ('matplotlib', 'click', 'pydantic')))")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

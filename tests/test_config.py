@@ -11,8 +11,8 @@ import tomllib
 import pytest
 
 import maglevsim as ms
-from maglevsim import config
-from maglevsim.config import apply_overrides, case_from_dict, case_to_toml, load_case
+from maglevsim.config import case as config
+from maglevsim.config.case import apply_overrides, case_from_dict, case_to_toml, load_case
 
 CUSTOM = ms.Case(
     vehicle=ms.Vehicle(car_body_mass=30000.0, magnet_mass=300.0, primary_stiffness=2.0e5,
@@ -70,7 +70,7 @@ def test_default_case_file_is_the_preset_2x8():
 def test_every_model_field_has_a_key(table, model, cls):
     fields = {f.name for f in dataclasses.fields(cls) if f.init}
     if table == "guideway":  # and the keys of user modal data (config_modal.py)
-        from maglevsim.config_modal import MODAL_KEYS
+        from maglevsim.config.modal import MODAL_KEYS
 
         fields |= set(MODAL_KEYS)
     assert set(model.model_fields) == fields
@@ -252,7 +252,7 @@ def test_override_errors_name_the_keyword(kwargs, fragment):
 def test_default_case_without_pydantic_is_the_case_file():
     """``overrides.default_case`` (tomllib + the constructors: the start-up path of
     ``maglevsim run``) gives the same Case as the validated reader of the same file."""
-    from maglevsim import overrides
+    from maglevsim.config import overrides
 
     assert overrides.default_case() == config.load_case(overrides.default_case_path())
 

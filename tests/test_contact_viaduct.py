@@ -452,8 +452,8 @@ def _cli(args):
 
 
 def _small_case(tmp_path):
-    from maglevsim.config import load_case
-    from maglevsim.passage_config import passage_from_dict
+    from maglevsim.config.case import load_case
+    from maglevsim.config.passage import passage_from_dict
 
     path = tmp_path / "small.toml"
     path.write_text(SMALL)

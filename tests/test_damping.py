@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import maglevsim as ms
-from maglevsim import config
+from maglevsim.config import case as config
 
 
 def _gw(**kw):
@@ -102,7 +102,7 @@ def test_case_file_round_trip_and_error():
 def test_damping_ratio_override_is_refused_for_rayleigh_and_table(changes):
     """--damping-ratio (apply_overrides) would be silently ignored by a Rayleigh or table
     damping model: it is refused, naming the option and the model."""
-    from maglevsim.overrides import apply_overrides
+    from maglevsim.config.overrides import apply_overrides
 
     case = ms.presets.cai_chen_corrected().with_guideway(**changes)
     with pytest.raises(ms.errors.ParameterError, match="damping_model = "):

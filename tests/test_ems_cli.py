@@ -17,8 +17,10 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from maglevsim import config, io
+from maglevsim import io
 from maglevsim.cli import cli
+from maglevsim.config import case as config
+from maglevsim.config import tables as config_tables
 from maglevsim.ems import GapController
 from maglevsim.errors import ParameterError
 from maglevsim.model.ems_presets import ems_preset
@@ -39,11 +41,11 @@ def _short_case(tmp_path, **ems):
     doc = tomllib.loads(CASE.read_text())
     doc["ems"].update(ems)
     text = CASE.read_text().split("[ems]")[0] + "[ems]\n" + "".join(
-        f"{k} = {config._toml_value(v)}\n" for k, v in doc["ems"].items()
+        f"{k} = {config_tables._toml_value(v)}\n" for k, v in doc["ems"].items()
         if not isinstance(v, dict))
     for sub in ("magnet", "controller"):
         text += f"\n[ems.{sub}]\n" + "".join(
-            f"{k} = {config._toml_value(v)}\n" for k, v in doc["ems"][sub].items())
+            f"{k} = {config_tables._toml_value(v)}\n" for k, v in doc["ems"][sub].items())
     path = tmp_path / "ems.toml"
     path.write_text(text)
     return path

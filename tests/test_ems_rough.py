@@ -30,7 +30,7 @@ import pytest
 from click.testing import CliRunner
 
 import maglevsim as ms
-from maglevsim import config
+from maglevsim.config import case as config
 from maglevsim.ems import EmsMagnet, EmsSuspension, GapController
 from maglevsim.errors import ParameterError
 from maglevsim.model.irregularity import Irregularity

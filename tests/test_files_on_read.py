@@ -24,7 +24,7 @@ from hypothesis import strategies as st
 import maglevsim as ms
 from maglevsim import io
 from maglevsim.cli import cli
-from maglevsim.config import case_to_toml, load_case
+from maglevsim.config.case import case_to_toml, load_case
 from maglevsim.errors import ParameterError
 from maglevsim.sweep import CheckpointWarning, SweepResult, sweep
 

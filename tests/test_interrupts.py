@@ -347,7 +347,7 @@ DEEP_TOML = [
 @pytest.mark.parametrize(("text", "fragment"), [c[1:] for c in DEEP_TOML],
                          ids=[c[0] for c in DEEP_TOML])
 def test_deeply_nested_case_file(tmp_path, text, fragment):
-    from maglevsim.config import load_case
+    from maglevsim.config.case import load_case
     from maglevsim.errors import ParameterError
 
     path = tmp_path / "deep.toml"

@@ -62,7 +62,7 @@ def test_result_dataset_layout(result):
     assert ds.attrs["coupling"] == "uncoupled"
     assert ds.attrs["maglevsim_version"] == ms.__version__
     assert ds.attrs["speed"] == result.speed
-    from maglevsim.config import case_to_toml
+    from maglevsim.config.case import case_to_toml
     assert ds.attrs["case_toml"] == case_to_toml(result.case)
     assert np.array_equal(ds["max_deflection_ratio"].values,
                           result.max_deflection / result.static_deflection)
@@ -169,7 +169,7 @@ def test_save_refuses_other_objects(tmp_path):
 
 def test_results_module_imports_neither_xarray_nor_config():
     code = ("import sys, maglevsim.runs.schema, maglevsim.runs.result, maglevsim.sweep; "
-            "print('xarray' in sys.modules, 'maglevsim.config' in sys.modules)")
+            "print('xarray' in sys.modules, 'maglevsim.config.case' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120, check=True)
     assert out.stdout.split() == ["False", "False"]

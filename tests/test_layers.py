@@ -31,8 +31,6 @@ TOP = {"maglevsim.errors": "base", "maglevsim.files": "base", "maglevsim._compat
        "maglevsim": "facade", "maglevsim.__main__": "facade"}
 #: flat modules not yet in their folder -> the layer they belong to (LAYOUT.md)
 FLAT = {
-    "config": "config", "config_ems": "config", "config_irregularity": "config",
-    "config_modal": "config", "passage_config": "config", "overrides": "config",
     "sweep": "batch", "sweep_result": "batch", "montecarlo": "batch", "passage_sweep": "batch",
     "passage_sweep_bridge": "batch",
     "io": "io", "io_rough": "io", "passage_io": "io", "modal_io": "io",

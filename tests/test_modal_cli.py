@@ -25,7 +25,8 @@ from click.testing import CliRunner
 
 import maglevsim as ms
 from maglevsim.cli import cli
-from maglevsim.config import case_from_dict, case_to_toml, load_case
+from maglevsim.config.case import case_from_dict, case_to_toml, load_case
+from maglevsim.config.passage import load_passage
 from maglevsim.errors import ParameterError
 from maglevsim.model.modal_data import (
     ModalGuideway,
@@ -34,7 +35,6 @@ from maglevsim.model.modal_data import (
     write_modal_csv,
 )
 from maglevsim.model.viaduct import SpeedProfile
-from maglevsim.passage_config import load_passage
 
 CASE = ms.presets.cai_chen(n_modes=6, corrected=True)
 GW = CASE.guideway

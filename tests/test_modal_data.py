@@ -144,7 +144,7 @@ def test_modal_data_from_arrays_are_not_written_to_files_silently_wrong(tmp_path
     # a case file (and a result file's case_toml) names user modal data by their file
     # (tests/test_modal_cli.py: the round trips); data built from arrays have none, so
     # writing them is refused rather than reloaded as a different guideway
-    from maglevsim.config import case_to_toml
+    from maglevsim.config.case import case_to_toml
 
     _, _, _, mg = _sampled(41)
     case = ms.Case(vehicle=CASE.vehicle, guideway=mg)

@@ -19,7 +19,7 @@ import maglevsim as ms
 from maglevsim import io
 from maglevsim.cli import cli
 from maglevsim.cli import run as cli_run
-from maglevsim.config import default_case_path, load_case
+from maglevsim.config.case import default_case_path, load_case
 from maglevsim.sweep import sweep
 
 matplotlib.use("Agg")

@@ -19,9 +19,9 @@ import pytest
 from click.testing import CliRunner
 
 import maglevsim as ms
-from maglevsim import config
 from maglevsim.cli import cli
-from maglevsim.config import case_from_dict, load_case
+from maglevsim.config import case as config
+from maglevsim.config.case import case_from_dict, load_case
 from maglevsim.errors import MISSING, ParameterError
 from maglevsim.model import params
 
@@ -42,7 +42,7 @@ def test_every_field_has_one_entry(table):
 
 @pytest.mark.parametrize("table", CLASSES)
 def test_case_file_models_are_generated_from_the_table(table):
-    from maglevsim.config_modal import MODAL_KEYS  # the [guideway] keys of user modal data
+    from maglevsim.config.modal import MODAL_KEYS  # the [guideway] keys of user modal data
 
     model = MODELS[table]
     fields = {k: f for k, f in model.model_fields.items() if k not in MODAL_KEYS}

@@ -490,9 +490,9 @@ def test_cli_one_command_writes_tables_plots_and_netcdf(tmp_path):
     of the same passage, NaN as null)."""
     import tomllib
 
+    from maglevsim.config.overrides import apply_overrides
+    from maglevsim.config.passage import load_passage, passage_from_dict
     from maglevsim.io import load_passage_bridge
-    from maglevsim.overrides import apply_overrides
-    from maglevsim.passage_config import load_passage, passage_from_dict
 
     out = tmp_path / "res"
     res = _invoke(["run", VIADUCT, "--passage", "--bridge", "--static-correction",
@@ -583,7 +583,7 @@ def test_user_modal_data_units_are_refused_before_the_run():
     """Units given by user modal data have no closed-form shape derivatives here (not yet):
     the library names the unit, the CLI refuses --bridge in one line before the run."""
     from maglevsim.bridge.passage import check_built_in
-    from maglevsim.passage_config import load_passage
+    from maglevsim.config.passage import load_passage
 
     path = VIADUCT.parent / "modal-viaduct.toml"
     _, via, _ = load_passage(path)

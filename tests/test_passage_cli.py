@@ -11,8 +11,8 @@ from click.testing import CliRunner
 
 import maglevsim as ms
 from maglevsim.cli import cli
+from maglevsim.config.passage import load_passage
 from maglevsim.errors import ParameterError
-from maglevsim.passage_config import load_passage
 
 BASE = """preset = "cai-chen"
 [guideway]

@@ -18,10 +18,10 @@ import maglevsim as ms
 from maglevsim import passage_sweep as psw
 from maglevsim import study
 from maglevsim.cli import cli
-from maglevsim.config import case_from_dict
+from maglevsim.config.case import case_from_dict
+from maglevsim.config.passage import passage_from_dict
 from maglevsim.errors import BudgetExceeded, ParameterError
 from maglevsim.model.viaduct import Viaduct
-from maglevsim.passage_config import passage_from_dict
 from maglevsim.runs.passage import simulate_passage
 
 CASE = """preset = "cai-chen"

@@ -109,7 +109,7 @@ def test_zero_amplitude_is_bit_for_bit_the_smooth_driver():
 def test_no_irregularity_leaves_the_case_as_before():
     case = small_case()
     assert case.irregularity is None and "irregularity" not in case.to_dict()
-    from maglevsim.config import case_from_dict
+    from maglevsim.config.case import case_from_dict
 
     assert case_from_dict(case.to_dict()) == case
 

@@ -21,7 +21,7 @@ BASE = {"preset": "cai-chen", "preset_options": {"n_cars": 2, "n_magnets": 4},
 
 def test_study_over_speed_and_roughness_is_the_monte_carlo_of_each_point():
     from maglevsim import study as st
-    from maglevsim.config import case_from_dict
+    from maglevsim.config.case import case_from_dict
     from maglevsim.montecarlo import monte_carlo
 
     spec = st.parse({"case": BASE, "axes": {"irregularity.spectrum": ["fra-3", "fra-5"],
@@ -182,7 +182,7 @@ def test_cost_estimate_bounds_the_peak_memory(n_cars, n_magnets, units, rigid):
 def test_case_files_round_trip_the_irregularity(irr):
     import tomllib
 
-    from maglevsim.config import case_from_dict, case_to_toml
+    from maglevsim.config.case import case_from_dict, case_to_toml
 
     case = replace(ms.presets.cai_chen(n_modes=3), irregularity=Irregularity(**irr))
     assert case_from_dict(tomllib.loads(case_to_toml(case))) == case
@@ -190,7 +190,7 @@ def test_case_files_round_trip_the_irregularity(irr):
 
 
 def test_case_file_paths_are_relative_to_the_case_file(tmp_path):
-    from maglevsim.config import load_case
+    from maglevsim.config.case import load_case
 
     (tmp_path / "c.toml").write_text('preset = "cai-chen"\n[irregularity]\n'
                                      'profile_file = "m/p.csv"\nunits = 3\n')

@@ -16,7 +16,7 @@ import maglevsim as ms
 
 SRC = Path(ms.__file__).resolve().parents[1]
 HEAVY = ("numba", "scipy", "xarray", "matplotlib", "pydantic", "h5netcdf", "rich",
-         "maglevsim.solver.rk4", "maglevsim.config")
+         "maglevsim.solver.rk4", "maglevsim.config.case")
 
 
 def _python(code: str, **env: str) -> subprocess.CompletedProcess:

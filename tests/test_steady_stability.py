@@ -27,7 +27,8 @@ import pytest
 from click.testing import CliRunner
 
 import maglevsim as ms
-from maglevsim import config, io
+from maglevsim import io
+from maglevsim.config import case as config
 from maglevsim.errors import ParameterError
 from maglevsim.runs import schema
 from maglevsim.stability.monodromy import monodromy

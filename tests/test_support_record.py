@@ -399,7 +399,7 @@ def test_support_record_is_checked():
 def test_support_record_from_a_case_file(tmp_path):
     """The case file's ``[solver] support_record`` reaches the run's settings, and a written
     case file keeps it (its round trip)."""
-    from maglevsim import config
+    from maglevsim.config import case as config
 
     path = tmp_path / "case.toml"
     path.write_text('preset = "cai-chen-corrected"\n[solver]\nsupport_record = "entering"\n')

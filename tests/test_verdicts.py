@@ -6,7 +6,7 @@ import pytest
 
 import maglevsim as ms
 from maglevsim import verdicts
-from maglevsim.config import apply_overrides, case_from_dict
+from maglevsim.config.case import apply_overrides, case_from_dict
 from maglevsim.errors import ParameterError
 
 

@@ -41,6 +41,10 @@ _PATHS: dict[str, str | tuple[str, ...]] = {
     "passage": "runs.passage", "rough": "runs.rough", "ems.run": "runs.ems",
     "ems.rough": "runs.ems_rough", "ems.result": "runs.ems_result",
     "contact": ("model.contact", "runs.contact"), "contact_passage": "runs.contact",
+    # config/: case files (maglevsim.config itself is the package, offering config.case's names)
+    "config_ems": "config.ems", "config_irregularity": "config.irregularity",
+    "config_modal": "config.modal", "passage_config": "config.passage",
+    "overrides": "config.overrides",
 }
 
 #: old module path -> new module path(s)

@@ -49,7 +49,7 @@ def run_ems_rough(case, label: str, *, speed: float | None, speed_ratio: float |
 
 
 def _write(rough, summary: dict, out: Path) -> None:
-    from .config import case_to_toml
+    from .config.case import case_to_toml
     from .io import save_ems
 
     files = (("summary.json", json.dumps(summary, indent=2) + "\n"),

@@ -62,7 +62,7 @@ import numpy as np
 import xarray as xr
 
 from ._version import __version__
-from .config import case_from_dict, case_to_toml
+from .config.case import case_from_dict, case_to_toml
 from .errors import MISSING, ParameterError, Shown
 from .files import atomic_write
 from .modal_io import modal_arrays, modal_variables

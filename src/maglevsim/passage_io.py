@@ -27,7 +27,7 @@ def passage_to_xarray(res):
     import xarray as xr
 
     from ._version import __version__
-    from .config import case_to_toml
+    from .config.case import case_to_toml
 
     n_obs = max(u.obs_xi.size for u in res.units)
     nu = len(res.units)

@@ -348,7 +348,7 @@ class PassageSweep:
         import xarray as xr
 
         from ._version import __version__
-        from .config import case_to_toml
+        from .config.case import case_to_toml
 
         data = {}
         for name, arr in self.values.items():
@@ -498,7 +498,7 @@ def load(path: str | os.PathLike) -> PassageSweep:
 
     import xarray as xr
 
-    from .config import case_from_dict
+    from .config.case import case_from_dict
     from .io import ENGINE
 
     p = Path(path)
@@ -590,7 +590,7 @@ def study_viaduct(d: dict, case, base_dir=None):
     the point's values written in) and its case (its ``[passage.speed]``, constant, is
     replaced by the speed axis); ``base_dir``: where the units' relative ``modal_data``
     paths start (:attr:`maglevsim.study.Study.base_dir`)."""
-    from .passage_config import passage_from_dict
+    from .config.passage import passage_from_dict
 
     via, _ = passage_from_dict(d["passage"], case.guideway, base_dir)
     return via

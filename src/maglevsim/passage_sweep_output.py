@@ -72,7 +72,7 @@ def passage_sweep_command(case_file: Path, given: dict[str, Any], *, values,
     if values is None:
         raise ParameterError("--speed", MISSING, "--speed START:STOP:NUM (m/s)")
     case, label = load_cli_case(case_file, None, given, **overrides)
-    from .passage_config import passage_from_dict
+    from .config.passage import passage_from_dict
 
     doc = tomllib.loads(Path(case_file).read_bytes().decode("utf-8"))
     try:

@@ -32,7 +32,7 @@ def _csv(df) -> str:
 
 
 def _single_outputs(res, out: Path, plots: bool, criterion=None) -> None:
-    from .config import case_to_toml
+    from .config.case import case_to_toml
     from .io import save
 
     write_texts(out, [("summary.json", json.dumps(res.summary(), indent=2) + "\n"),

@@ -443,7 +443,7 @@ def parse(doc: Mapping[str, Any], *, text: str = "", file: str | os.PathLike | N
         base = copy.deepcopy(raw)
     else:
         raise ParameterError("case", _shown(raw), "a table or the path of a case file")
-    from .config import case_from_dict
+    from .config.case import case_from_dict
 
     base_dir = (base_file.parent if base_file is not None
                 else Path(file).parent if file is not None else None)
@@ -609,7 +609,7 @@ def _case_values(point: Mapping[str, Any]) -> tuple:
 def cases(study: Study) -> list:
     """Each point's ``(case, coupling, speed)`` in grid order (checked, before any run);
     ``(case, coupling, speed, viaduct)`` when the base case has a ``[passage]`` table."""
-    from .config import case_from_dict
+    from .config.case import case_from_dict
 
     built: dict[tuple, Any] = {}
     vias: dict[tuple, Any] = {}

@@ -273,7 +273,8 @@ def load_cli_case(case_file: Path | None, preset: str | None, given: dict[str, A
     given : dict
         The library parameters set on the command line (their errors name the option).
     **overrides
-        Passed to :func:`maglevsim.overrides.apply_overrides`; with ``--preset``, ``n_cars``
+        Passed to :func:`maglevsim.config.overrides.apply_overrides`; with ``--preset``,
+        ``n_cars``
         and ``n_magnets`` default to :data:`PRESET_SHAPE`.
 
     Returns
@@ -282,7 +283,7 @@ def load_cli_case(case_file: Path | None, preset: str | None, given: dict[str, A
     label : str
         How the case is named in the output.
     """
-    from ..overrides import apply_overrides, default_case
+    from ..config.overrides import apply_overrides, default_case
 
     if preset is not None:  # a preset has the default case's shape unless told otherwise
         for i, key in enumerate(("n_cars", "n_magnets")):
@@ -293,12 +294,17 @@ def load_cli_case(case_file: Path | None, preset: str | None, given: dict[str, A
             case = presets.get(preset)
             label = preset
         elif case_file is not None:
-            from ..config import load_case  # pydantic: only for a case file
+            from ..config.case import load_case  # pydantic: only for a case file
 
             case = load_case(case_file)
             label = str(case_file)
         else:  # the shipped default case: known valid, read without pydantic (start-up)
             case = default_case()
+            if case is None:  # a default file that needs the schema
+                from ..config.case import load_case
+                from ..config.overrides import default_case_path
+
+                case = load_case(default_case_path())
             label = "default case"
         case = apply_overrides(case, **overrides)
     except ParameterError as exc:

@@ -31,7 +31,7 @@ EXAMPLES: dict[str, tuple[Callable[[], Any], str]] = {
 
 def example_toml(name: str) -> str:
     """The commented case file of ``maglevsim example NAME``."""
-    from ..config import case_to_toml
+    from ..config.case import case_to_toml
 
     factory, description = EXAMPLES[check_choice("NAME", name, EXAMPLES)]
     case = factory()

@@ -91,7 +91,7 @@ def histories_csv(result) -> str:
 def _write_outputs(result, out: Path, *, plots: bool) -> list[Path]:
     """Write ``summary.json``, ``case.toml``, ``histories.csv``, ``result.nc`` and (if
     ``plots``) the PNGs into ``out``."""
-    from ..config import case_to_toml
+    from ..config.case import case_to_toml
     from ..io import save
 
     text = json.dumps(result.summary(), indent=2) + "\n"
@@ -441,7 +441,7 @@ def _library_vehicle(case, label: str, name: str, coupling: str, n_cars: int | N
 @click.command("presets")
 def presets_command() -> None:
     """List the published cases usable with 'maglevsim run --preset NAME'."""
-    from ..config import default_case_path
+    from ..config.case import default_case_path
 
     width = max(len(name) for name in presets.PRESETS)
     for name, func in presets.PRESETS.items():
@@ -487,7 +487,7 @@ def passage_command(case_file: Path | None, given: dict[str, Any], *, speed: flo
             case = case.with_solver(**budgets)
         except ParameterError as exc:
             raise exc.renamed(option_names(given, {**OPTION_NAMES, **BUDGET_OPTIONS})) from None
-    from ..passage_config import passage_from_dict
+    from ..config.passage import passage_from_dict
 
     doc = tomllib.loads(Path(case_file).read_bytes().decode("utf-8"))
     if doc.get("passage") is None:
@@ -584,7 +584,7 @@ def _file_hovers(case_file: Path | None) -> bool:
 
 
 def _run_options(case_file: Path | None):
-    from ..config_ems import run_options
+    from ..config.ems import run_options
     from ..runs.ems import EmsRun
 
     if case_file is None:
@@ -695,7 +695,7 @@ def _write_passage(res, out: Path) -> None:
                       ("peaks.csv", peaks_csv(res)), ("histories.csv", passage_histories_csv(res))))
     write_netcdf(out / "passage.nc", functools.partial(save_passage, res))
 def _write_ems(res, summary: dict, out: Path) -> None:
-    from ..config import case_to_toml
+    from ..config.case import case_to_toml
     from ..io import save_ems
 
     files = (("summary.json", json.dumps(summary, indent=2) + "\n"),

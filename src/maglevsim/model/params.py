@@ -100,7 +100,7 @@ class Param:
         ``None`` is allowed (and is the default: "automatic", "derived").
     per_magnet : bool
         The value is that of one magnet (it scales with 1 / n_magnets when the magnet count
-        changes, :func:`maglevsim.config.apply_overrides`).
+        changes, :func:`maglevsim.config.case.apply_overrides`).
     rule : str
         Further words on the allowed values, after the kind (``"one per magnet"``).
     hint : str

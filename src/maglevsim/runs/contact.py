@@ -79,7 +79,7 @@ class RigidCase:
 
     def to_toml(self) -> str:
         """A TOML record of the case (written into a passage's netCDF file; not a case file
-        :func:`maglevsim.config.load_case` reads: the rigid vehicle is not a ``[vehicle]``)."""
+        :func:`maglevsim.config.case.load_case` reads: the rigid vehicle is not a ``[vehicle]``)."""
         v = self.vehicle
         lines = ["# a rigid-contact vehicle (maglevsim.model.contact), not a maglevsim case file",
                  f"name = {self.name!r}", "", "[rigid_vehicle]", f"name = {v.name!r}"]

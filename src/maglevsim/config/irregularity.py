@@ -4,7 +4,7 @@ Keys and types are checked here (strict, unknown key: error with a did-you-mean,
 :mod:`maglevsim.config`'s error path); the values then go to
 :class:`maglevsim.model.irregularity.Irregularity`, whose error is moved under the table
 (``irregularity.band=...``). Relative ``psd_file`` / ``profile_file`` paths are taken relative
-to the case file (:func:`maglevsim.config.load_case`).
+to the case file (:func:`maglevsim.config.case.load_case`).
 
 Example (``maglevsim/data/cases/rough.toml``)::
 
@@ -20,8 +20,8 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, create_model, field_validator
 
-from .errors import ParameterError
-from .model.irregularity import IRREGULARITY, SOURCES, Irregularity
+from ..errors import ParameterError
+from ..model.irregularity import IRREGULARITY, SOURCES, Irregularity
 
 __all__ = ["IrregularityTable", "irregularity_from_table", "irregularity_lines"]
 
@@ -35,7 +35,7 @@ def _tuple_to_list(value: Any) -> Any:
 
 
 class _Base(BaseModel):
-    """As :class:`maglevsim.config._Table`: strict types, no unknown keys."""
+    """As :class:`maglevsim.config.case._Table`: strict types, no unknown keys."""
 
     model_config = ConfigDict(extra="forbid", strict=True)
 

@@ -4,7 +4,7 @@ numerical overrides of the command line (``--cars``, ``--magnets``, ``--modes``,
 Kept apart from :mod:`maglevsim.config` (which builds its pydantic models at import) so that
 ``maglevsim run`` of the shipped default case starts without pydantic: the shipped file is
 known to be valid (``tests/test_config.py`` checks that :func:`default_case` equals
-:func:`maglevsim.config.load_case` of it), so it is read with :mod:`tomllib` and built with
+:func:`maglevsim.config.case.load_case` of it), so it is read with :mod:`tomllib` and built with
 the same constructors, which check every value.
 """
 
@@ -15,12 +15,12 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from .errors import ParameterError
-from .model import params, presets
-from .model.case import Case, SolverSettings
-from .model.guideway import Guideway
-from .model.params import PER_MAGNET_FIELDS
-from .model.vehicle import Vehicle
+from ..errors import ParameterError
+from ..model import params, presets
+from ..model.case import Case, SolverSettings
+from ..model.guideway import Guideway
+from ..model.params import PER_MAGNET_FIELDS
+from ..model.vehicle import Vehicle
 
 __all__ = ["apply_overrides", "default_case", "default_case_path"]
 
@@ -33,10 +33,11 @@ def default_case_path() -> Path:
     return Path(str(resources.files("maglevsim").joinpath("data", "cases", "default.toml")))
 
 
-def default_case() -> Case:
+def default_case() -> Case | None:
     """The shipped default case (``data/cases/default.toml``), read without the case-file
-    schema; a file with other keys than ``name``, ``vehicle``, ``guideway``, ``solver`` (a
-    preset with options, say) is read with :func:`maglevsim.config.load_case` instead.
+    schema (tomllib and the constructors: no pydantic at start-up); ``None`` for a file with
+    other keys than ``name``, ``vehicle``, ``guideway``, ``solver`` (a preset with options,
+    say), which the caller reads with :func:`maglevsim.config.case.load_case` instead.
 
     >>> from maglevsim import config
     >>> default_case() == config.load_case(default_case_path())
@@ -47,9 +48,7 @@ def default_case() -> Case:
         doc = tomllib.load(fh)
     if not set(doc) <= _PLAIN_KEYS or not isinstance(doc.get("vehicle"), dict) \
             or not isinstance(doc.get("guideway"), dict):
-        from .config import load_case  # pydantic: only for a file that needs it
-
-        return load_case(path)
+        return None
     return Case(vehicle=Vehicle(**doc["vehicle"]), guideway=Guideway(**doc["guideway"]),
                 solver=SolverSettings(**doc.get("solver", {})), name=str(doc.get("name", "")))
 

@@ -39,8 +39,13 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field, create_model
 
-from .errors import ParameterError, Shown, choice_words
-from .model.modal_data import NORMALISATIONS, ModalGuideway, load_modal_data, rebuild_modal_guideway
+from ..errors import ParameterError, Shown, choice_words
+from ..model.modal_data import (
+    NORMALISATIONS,
+    ModalGuideway,
+    load_modal_data,
+    rebuild_modal_guideway,
+)
 
 __all__ = ["MODAL_KEYS", "with_modal_keys", "has_modal_keys", "modal_from_values",
            "modal_lines", "NOT_WITH_MODAL_DATA"]

@@ -32,10 +32,10 @@ from typing import TYPE_CHECKING, Any
 
 from pydantic import Field
 
-from .config import _Table, _table_model  # config imports this module after defining them
-from .errors import MISSING, ParameterError
-from .model.ems import CONTROLLER, MAGNET, EmsMagnet, EmsSuspension, GapController
-from .runs.ems import RUN, EmsRun
+from ..errors import MISSING, ParameterError
+from ..model.ems import CONTROLLER, MAGNET, EmsMagnet, EmsSuspension, GapController
+from ..runs.ems import RUN, EmsRun
+from .tables import _make, _Table, _table_lines, _table_model
 
 __all__ = ["EmsTable", "EmsMagnetTable", "GapControllerTable", "ems_from_table",
            "run_options", "ems_lines"]
@@ -62,7 +62,6 @@ class EmsTable(_RunTable):  # type: ignore[misc, valid-type]
 
 def ems_from_table(model: EmsTable, written: Any) -> EmsSuspension:
     """The :class:`EmsSuspension` of a validated ``[ems]`` table (``written``: as in the file)."""
-    from .config import _make
 
     written = written if isinstance(written, dict) else {}
     parts = {}
@@ -84,7 +83,6 @@ def ems_from_table(model: EmsTable, written: Any) -> EmsSuspension:
 def run_options(d: dict) -> EmsRun:
     """The :class:`~maglevsim.runs.ems.EmsRun` of a case-file dict's ``[ems]`` table
     (defaults when there is none)."""
-    from .config import _make
 
     table = d.get("ems") if isinstance(d, dict) else None
     if not isinstance(table, dict):
@@ -95,7 +93,6 @@ def run_options(d: dict) -> EmsRun:
 
 def ems_lines(ems: EmsSuspension) -> list[str]:
     """``[ems.magnet]`` and ``[ems.controller]`` as case-file lines (``config.case_to_toml``)."""
-    from .config import _table_lines
 
     return (_table_lines("ems.magnet", ems.magnet, MAGNET) + [""]
             + _table_lines("ems.controller", ems.controller, CONTROLLER))

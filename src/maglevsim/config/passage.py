@@ -17,7 +17,8 @@
     accel = -1.5
 
 The table's keys and types are checked with the case file
-(:class:`maglevsim.config.PassageTable`, a part of :class:`maglevsim.config.CaseFile`); the
+(:class:`maglevsim.config.case.PassageTable`, a part of :class:`maglevsim.config.case.CaseFile`);
+the
 values by the constructors of :class:`~maglevsim.Guideway`,
 :class:`~maglevsim.model.viaduct.Viaduct` and :class:`~maglevsim.model.viaduct.SpeedProfile`, their
 errors located in the table (``passage.units[1].span_length``, ``passage.speed.v[2]``).
@@ -30,10 +31,10 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
-from .config_modal import has_modal_keys, modal_from_values
-from .errors import ParameterError
-from .model.modal_data import ModalGuideway
-from .model.viaduct import UNIT_ENTRY, SpeedProfile, Viaduct
+from ..errors import ParameterError
+from ..model.modal_data import ModalGuideway
+from ..model.viaduct import UNIT_ENTRY, SpeedProfile, Viaduct
+from .modal import has_modal_keys, modal_from_values
 
 __all__ = ["passage_from_dict", "load_passage"]
 
@@ -44,7 +45,7 @@ def passage_from_dict(d: dict[str, Any], guideway, base_dir=None,
     the case file's ``[passage]`` table ``d`` (keys and types already checked by
     :class:`PassageTable`). Each unit entry starts from ``guideway`` (the case's). An entry
     with ``modal_data`` (or any entry of a case whose guideway has user modal data) is a unit
-    of user modal data (:mod:`maglevsim.config_modal`), its file relative to ``base_dir``
+    of user modal data (:mod:`maglevsim.config.modal`), its file relative to ``base_dir``
     (the case file's directory).
 
     Raises
@@ -120,12 +121,12 @@ def load_passage(path) -> tuple[Any, Viaduct | None, SpeedProfile | None]:
     Raises
     ------
     ParameterError
-        As :func:`maglevsim.config.load_case`, the message starting with the file's name.
+        As :func:`maglevsim.config.case.load_case`, the message starting with the file's name.
     """
     import tomllib
     from pathlib import Path
 
-    from .config import load_case
+    from .case import load_case
 
     case = load_case(path)  # the whole file's keys and types, the [passage] table's too
     doc = tomllib.loads(Path(path).read_bytes().decode("utf-8"))

@@ -53,8 +53,6 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import json
-import math
-import numbers
 import os
 import re
 import tomllib
@@ -62,17 +60,18 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, get_args, get_origin
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, field_validator
+from pydantic import BaseModel, Field, ValidationError
 
-from .config_irregularity import IrregularityTable
-from .config_modal import has_modal_keys, modal_from_values, modal_lines, with_modal_keys
-from .errors import MISSING, ParameterError, Shown, choice_words
-from .model import params, presets
-from .model.case import Case, SolverSettings
-from .model.guideway import KIND_TABLE, Guideway
-from .model.params import PER_MAGNET_FIELDS, Param
-from .model.vehicle import Vehicle
+from ..errors import MISSING, ParameterError, Shown, choice_words
+from ..model import params, presets
+from ..model.case import Case, SolverSettings
+from ..model.guideway import KIND_TABLE, Guideway
+from ..model.params import PER_MAGNET_FIELDS
+from ..model.vehicle import Vehicle
+from .irregularity import IrregularityTable
+from .modal import has_modal_keys, modal_from_values, modal_lines, with_modal_keys
 from .overrides import apply_overrides, default_case_path  # noqa: F401  (re-exported)
+from .tables import _make, _required, _Table, _table_lines, _table_model, _toml_str, _toml_value
 
 __all__ = [
     "CaseFile",
@@ -92,48 +91,6 @@ __all__ = [
 
 
 # ---------------------------------------------------------------------------------- models
-class _Table(BaseModel):
-    """Base of the case-file tables: strict types, no unknown keys, ``None`` = not given."""
-
-    model_config = ConfigDict(extra="forbid", strict=True)
-
-    def given(self) -> dict[str, Any]:
-        """The entries given (not ``None``), as plain Python values."""
-        return {k: v for k, v in self.model_dump().items() if v is not None}
-
-    if TYPE_CHECKING:  # the fields are generated from the parameter tables (_table_model)
-        def __getattr__(self, name: str) -> Any: ...
-
-
-def _annotation(p: Param) -> Any:
-    """The strict pydantic type of a parameter's case-file entry (``None``: not given)."""
-    types = {"float": float, "int": int, "bool": bool, "floats": list[float]}
-    base = Literal[p.choices] if p.kind == "choice" else types[p.kind]
-    return base | None
-
-
-def _tuple_to_list(value: Any) -> Any:
-    # Case.to_dict() gives tuples; a strict list refuses them
-    return list(value) if isinstance(value, tuple) else value
-
-
-def _table_model(name: str, table: dict[str, Param], doc: str) -> type[_Table]:
-    """The pydantic model of a case-file table, generated from its :mod:`~maglevsim.model.params`.
-
-    The model checks keys and types only; the values' ranges are checked by the constructors
-    (:func:`maglevsim.model.params.check_fields`), with the same words (``Field.description``).
-    """
-    fields: dict[str, Any] = {p.name: (_annotation(p), Field(None, title=p.doc,
-                                                             description=p.allowed))
-                              for p in table.values()}
-    lists = [p.name for p in table.values() if p.kind == "floats"]
-    validators: dict[str, Any] = (
-        {"_tuple_to_list": field_validator(*lists, mode="before")(_tuple_to_list)}
-        if lists else {})
-    return create_model(name, __base__=_Table, __module__=__name__, __doc__=doc,
-                        __validators__=validators, **fields)
-
-
 if TYPE_CHECKING:  # generated at run time; to a type checker each is a _Table
     VehicleTable = _Table
     GuidewayTable = _Table
@@ -161,8 +118,8 @@ _TABLES = {"vehicle": (VehicleTable, params.VEHICLE), "guideway": (GuidewayTable
 
 # ------------------------------------------------------- the [passage] table (issue 11)
 # a viaduct as built and a speed profile: keys and types here, values by the constructors of
-# maglevsim.model.viaduct (built by maglevsim.passage_config, not part of the Case)
-from .model.viaduct import PROFILE, UNIT_ENTRY, VIADUCT  # noqa: E402
+# maglevsim.model.viaduct (built by maglevsim.config.passage, not part of the Case)
+from ..model.viaduct import PROFILE, UNIT_ENTRY, VIADUCT  # noqa: E402
 
 if TYPE_CHECKING:
     PassageUnitTable = _Table
@@ -179,7 +136,7 @@ else:
 
 
 class PassageTable(_Table):
-    """The ``[passage]`` table (:mod:`maglevsim.passage_config`)."""
+    """The ``[passage]`` table (:mod:`maglevsim.config.passage`)."""
 
     approach: float | None = Field(None, description=VIADUCT["approach"].allowed)
     exit: float | None = Field(None, description=VIADUCT["exit"].allowed)
@@ -189,7 +146,7 @@ class PassageTable(_Table):
         None, description="a table")
 
 
-from .config_ems import EmsTable, ems_from_table, ems_lines  # noqa: E402  (needs _table_model)
+from .ems import EmsTable, ems_from_table, ems_lines  # noqa: E402  (needs _table_model)
 
 
 class CaseFile(_Table):
@@ -301,26 +258,6 @@ def _validate(d: Any) -> CaseFile:
 
 
 # ---------------------------------------------------------------------------------- build
-def _required(cls) -> list[str]:
-    return [f.name for f in dataclasses.fields(cls)
-            if f.init and f.default is dataclasses.MISSING
-            and f.default_factory is dataclasses.MISSING]
-
-
-def _make(cls, table: str, base, values: dict[str, Any], written: Any):
-    """``cls(**values)`` or ``replace(base, **values)``; errors located in ``table``.
-
-    ``written`` is the table as the file wrote it: an error shows the value written there
-    (``0``), not the one the type check made of it (``0.0``).
-    """
-    if "magnet_positions" in values:
-        values["magnet_positions"] = tuple(values["magnet_positions"])
-    try:
-        return dataclasses.replace(base, **values) if base is not None else cls(**values)
-    except ParameterError as exc:
-        raise exc.within(table, written if isinstance(written, dict) else None) from None
-
-
 def _agree(name: str, option: Any, table_name: str, table: dict[str, Any], key: str) -> Any:
     """Merge a ``[preset_options]`` entry with the same quantity given in a table, checked.
 
@@ -389,7 +326,7 @@ def _build(model: CaseFile, d: dict[str, Any], base_dir: str | os.PathLike | Non
         guideway = _make(Guideway, "guideway", bases["guideway"], gw, d.get("guideway"))
     solver = _make(SolverSettings, "solver", bases["solver"], sol, d.get("solver"))
     ems = None if model.ems is None else ems_from_table(model.ems, d.get("ems"))
-    from .config_irregularity import irregularity_from_table
+    from .irregularity import irregularity_from_table
 
     irr = irregularity_from_table(model.irregularity, d.get("irregularity"))
     return Case(vehicle=vehicle, guideway=guideway, solver=solver, name=name, ems=ems,
@@ -471,7 +408,7 @@ def load_case(path: str | os.PathLike) -> Case:
     except ParameterError as exc:
         raise exc.in_file(p) from None
     if case.irregularity is not None:  # its files relative to the case file
-        from .model.irregularity import resolve_paths
+        from ..model.irregularity import resolve_paths
 
         case = dataclasses.replace(case, irregularity=resolve_paths(case.irregularity,
                                                                     p.parent))
@@ -490,52 +427,6 @@ def load_default_case() -> Case:
 
 
 # ---------------------------------------------------------------------------------- write
-def _toml_str(s: str) -> str:
-    out = []
-    for ch in s:
-        o = ord(ch)
-        if ch == '"':
-            out.append('\\"')
-        elif ch == "\\":
-            out.append("\\\\")
-        elif ch == "\n":
-            out.append("\\n")
-        elif ch == "\t":
-            out.append("\\t")
-        elif o < 0x20 or o == 0x7F:
-            out.append(f"\\u{o:04X}")
-        else:
-            out.append(ch)
-    return '"' + "".join(out) + '"'
-
-
-def _toml_value(v: Any) -> str:
-    if isinstance(v, (bool, np.bool_)):
-        return "true" if v else "false"
-    if isinstance(v, numbers.Integral):
-        return str(int(v))
-    if isinstance(v, numbers.Real):  # numpy scalars too: repr(float) reads back exactly
-        x = float(v)
-        if not math.isfinite(x):  # pragma: no cover - the models refuse non-finite values
-            raise ParameterError("value", v, "a finite number")
-        return repr(x)
-    if isinstance(v, str):
-        return _toml_str(v)
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise TypeError(f"cannot write {type(v).__name__} to TOML")  # pragma: no cover
-
-
-def _table_lines(title: str, obj: Any, table: dict[str, Param]) -> list[str]:
-    lines = [f"[{title}]"]
-    for key, p in table.items():
-        v = getattr(obj, key)
-        if v is None:
-            continue
-        lines.append(f"{key} = {_toml_value(v)}  # {p.allowed}")
-    return lines
-
-
 def case_to_toml(case: Case) -> str:
     """Write ``case`` as a self-contained TOML case file (every value explicit, no preset).
 
@@ -543,7 +434,7 @@ def case_to_toml(case: Case) -> str:
     ``repr`` so they read back exactly; optional values that are ``None`` are left out. A
     guideway of user modal data is written as its file's absolute path, the file's SHA-256
     (checked when read), its normalisation and every mode's damping ratio
-    (:func:`maglevsim.config_modal.modal_lines`); one built from arrays (no file) is refused.
+    (:func:`maglevsim.config.modal.modal_lines`); one built from arrays (no file) is refused.
 
     Examples
     --------
@@ -564,7 +455,7 @@ def case_to_toml(case: Case) -> str:
     if case.ems is not None:
         lines += [""] + ems_lines(case.ems)
     if case.irregularity is not None:
-        from .config_irregularity import irregularity_lines
+        from .irregularity import irregularity_lines
 
         lines += [""] + irregularity_lines(case.irregularity, _toml_value)
     return "\n".join(lines) + "\n"
