@@ -299,12 +299,13 @@ def load_cli_case(case_file: Path | None, preset: str | None, given: dict[str, A
             case = load_case(case_file)
             label = str(case_file)
         else:  # the shipped default case: known valid, read without pydantic (start-up)
-            case = default_case()
-            if case is None:  # a default file that needs the schema
+            plain = default_case()
+            if plain is None:  # a default file that needs the schema
                 from ..config.case import load_case
                 from ..config.overrides import default_case_path
 
-                case = load_case(default_case_path())
+                plain = load_case(default_case_path())
+            case = plain
             label = "default case"
         case = apply_overrides(case, **overrides)
     except ParameterError as exc:
