@@ -18,7 +18,8 @@ import pytest
 
 import maglevsim as ms
 
-sweep_module = importlib.import_module("maglevsim.sweep")  # ms.sweep is the function
+sweep_module = importlib.import_module("maglevsim.batch.sweep")  # ms.sweep is the function
+runner_module = importlib.import_module("maglevsim.batch.runner")
 
 CASE = ms.presets.cai_chen(n_modes=2)
 V, G, S = CASE.vehicle, CASE.guideway, CASE.solver
@@ -191,10 +192,10 @@ def test_bad_input(call, fragment, result, sweep_result):
 
 
 def test_lambda_with_workers_starts_no_pool():
-    sweep_module._shutdown_pool()
+    runner_module._shutdown_pool()
     with pytest.raises(ms.ParameterError, match="metrics="):
         ms.sweep(CASE, [100.0, 120.0], workers=2, metrics=lambda res: {})
-    assert "executor" not in sweep_module._POOL
+    assert "executor" not in runner_module._POOL
 
 
 # numpy scalars, integral floats and arrays are numbers; these are accepted as before

@@ -15,11 +15,11 @@ from click.testing import CliRunner
 
 import maglevsim as ms
 from maglevsim import io, plotting
+from maglevsim.batch.sweep import SweepResult, sweep
 from maglevsim.cli import cli
 from maglevsim.cli import example as cli_example
 from maglevsim.cli import sweep as cli_sweep
 from maglevsim.config.case import case_from_dict, load_case, load_default_case
-from maglevsim.sweep import SweepResult, sweep
 
 FAST = ["--preset", "cai-chen", "--cars", "1", "--magnets", "1", "--modes", "3",
         "--coupling", "uncoupled"]

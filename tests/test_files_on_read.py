@@ -23,12 +23,12 @@ from hypothesis import strategies as st
 
 import maglevsim as ms
 from maglevsim import io
+from maglevsim.batch.sweep import CheckpointWarning, SweepResult, sweep
 from maglevsim.cli import cli
 from maglevsim.config.case import case_to_toml, load_case
 from maglevsim.errors import ParameterError
-from maglevsim.sweep import CheckpointWarning, SweepResult, sweep
 
-sweep_module = importlib.import_module("maglevsim.sweep")
+sweep_module = importlib.import_module("maglevsim.batch.points")  # its work function
 
 DATA = Path(__file__).parent / "data"
 CASE = ms.presets.cai_chen(n_modes=2)

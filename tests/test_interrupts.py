@@ -42,7 +42,7 @@ FREE_SPEED = 20.0
 HOLD_SITE = """
 import functools, importlib.util, os, sys, time
 HOLD = os.environ.get("MAGLEVSIM_TEST_HOLD")
-TARGET, FUNC = "maglevsim.sweep", "_run_point"
+TARGET, FUNC = "maglevsim.batch.points", "_run_point"
 
 class _HoldFinder:
     def find_spec(self, name, path=None, target=None):

@@ -16,8 +16,8 @@ import xarray as xr
 
 import maglevsim as ms
 from maglevsim import io
+from maglevsim.batch.sweep import SweepResult, sweep
 from maglevsim.errors import ParameterError
-from maglevsim.sweep import SweepResult, sweep
 
 
 def assert_results_equal(a: ms.Result, b: ms.Result) -> None:

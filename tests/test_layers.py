@@ -31,8 +31,6 @@ TOP = {"maglevsim.errors": "base", "maglevsim.files": "base", "maglevsim._compat
        "maglevsim": "facade", "maglevsim.__main__": "facade"}
 #: flat modules not yet in their folder -> the layer they belong to (LAYOUT.md)
 FLAT = {
-    "sweep": "batch", "sweep_result": "batch", "montecarlo": "batch", "passage_sweep": "batch",
-    "passage_sweep_bridge": "batch",
     "io": "io", "io_rough": "io", "passage_io": "io", "modal_io": "io",
     "study": "study", "study_data": "study", "study_rough": "study", "stability_map": "study",
     "reproduce": "paper", "claims": "paper", "verdicts": "paper", "variants": "paper",
@@ -44,8 +42,8 @@ FLAT = {
 #: its line when it is fixed: the test checks that every listed one still exists)
 KNOWN_UP: set[str] = {
     # batch -> io / study: a passage sweep writes its own Dataset (moves with the io layer)
-    "maglevsim.passage_sweep -> maglevsim.io",
-    "maglevsim.passage_sweep -> maglevsim.study_data",
+    "maglevsim.batch.passage_sweep -> maglevsim.io",
+    "maglevsim.batch.passage_sweep -> maglevsim.study_data",
     # plotting computes or reads the paper and the study (a cut: the caller passes arrays)
     "maglevsim.plotting.paper -> maglevsim.paper_numbers",
     "maglevsim.plotting.paper -> maglevsim.reproduce",

@@ -435,7 +435,7 @@ def test_passage_sweep_reads_modal_units_relative_to_the_case_file(tmp_path, mon
     """``sweep CASE.toml`` over a viaduct with a modal-data unit finds the data file beside
     the case file, from any working directory (as ``run`` does); the sweep's point equals
     ``simulate_passage`` of the same viaduct read by ``load_passage``."""
-    from maglevsim.passage_sweep import passage_metrics
+    from maglevsim.batch.passage_sweep import passage_metrics
     from maglevsim.runs.passage import simulate_passage
 
     data = resources.files("maglevsim").joinpath("data", "cases", "modal-data.csv")

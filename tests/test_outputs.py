@@ -17,10 +17,10 @@ from click.testing import CliRunner
 
 import maglevsim as ms
 from maglevsim import io
+from maglevsim.batch.sweep import sweep
 from maglevsim.cli import cli
 from maglevsim.cli import run as cli_run
 from maglevsim.config.case import default_case_path, load_case
-from maglevsim.sweep import sweep
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -298,7 +298,7 @@ def test_sweep_preset_is_the_default_vehicle(monkeypatch, tmp_path):
         cases.append(case)
         raise SystemExit(0)
 
-    monkeypatch.setattr(importlib.import_module("maglevsim.sweep"), "sweep", capture)
+    monkeypatch.setattr(importlib.import_module("maglevsim.batch.sweep"), "sweep", capture)
     for extra in ([], ["--preset", "cai-chen-corrected"]):
         invoke(["sweep", *extra, "--speed", "50:100:2", "--out", tmp_path / "unused.nc"])
     default, preset = cases

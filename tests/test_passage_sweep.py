@@ -1,4 +1,4 @@
-"""Speed sweeps and design studies of single passages (``maglevsim.passage_sweep``, issue 11).
+"""Speed sweeps and design studies of single passages (``maglevsim.batch.passage_sweep``, issue 11).
 
 Each test names its independent reference and why its tolerance is what it is. The cases are
 small on purpose (1 car x 1-2 magnets, 2 modes per unit, 2 units, a few speeds).
@@ -15,8 +15,8 @@ import xarray as xr
 from click.testing import CliRunner
 
 import maglevsim as ms
-from maglevsim import passage_sweep as psw
 from maglevsim import study
+from maglevsim.batch import passage_sweep as psw
 from maglevsim.cli import cli
 from maglevsim.config.case import case_from_dict
 from maglevsim.config.passage import passage_from_dict
@@ -169,7 +169,7 @@ def test_checkpoints_resume_without_recomputing(tmp_path, monkeypatch):
     # a damaged file is not trusted: its point is recomputed, with one warning
     import json
 
-    from maglevsim.sweep import CheckpointWarning
+    from maglevsim.batch.sweep import CheckpointWarning
 
     path = sorted((tmp_path / "ck").glob("point-*.json"))[0]
     doc = json.loads(path.read_text())

@@ -1,4 +1,4 @@
-"""Bridge figures per speed of a passage sweep (``maglevsim.passage_sweep_bridge``, issue 11).
+"""Bridge figures per speed of a passage sweep (``maglevsim.batch.passage_bridge``, issue 11).
 
 Reference throughout: :func:`maglevsim.bridge.passage_quantities` of
 :func:`maglevsim.runs.passage.simulate_passage` at the same speed, evaluated by hand (bit for bit:
@@ -16,11 +16,11 @@ import xarray as xr
 from click.testing import CliRunner
 
 import maglevsim as ms
-from maglevsim import passage_sweep as psw
+from maglevsim.batch import passage_sweep as psw
+from maglevsim.batch.passage_bridge import BridgeMetrics, bridge_attrs, bridge_metrics
 from maglevsim.bridge import passage_quantities
 from maglevsim.cli import cli
 from maglevsim.model.viaduct import Viaduct
-from maglevsim.passage_sweep_bridge import BridgeMetrics, bridge_attrs, bridge_metrics
 from maglevsim.runs.passage import simulate_passage
 
 SPEEDS = [40.0, 70.0]

@@ -129,7 +129,7 @@ def _mc_case():
 
 
 def test_monte_carlo_same_seeds_serial_and_parallel_identical():
-    from maglevsim.montecarlo import monte_carlo
+    from maglevsim.batch.montecarlo import monte_carlo
 
     case = _mc_case()
     serial = monte_carlo(case, speed=60.0)
@@ -147,7 +147,7 @@ def test_monte_carlo_same_seeds_serial_and_parallel_identical():
 
 @pytest.mark.slow  # a Dask cluster's start-up: ~15 s on this machine
 def test_monte_carlo_on_dask_identical_to_serial():
-    from maglevsim.montecarlo import monte_carlo
+    from maglevsim.batch.montecarlo import monte_carlo
 
     distributed = pytest.importorskip("dask.distributed")
     case = _mc_case()

@@ -21,8 +21,8 @@ BASE = {"preset": "cai-chen", "preset_options": {"n_cars": 2, "n_magnets": 4},
 
 def test_study_over_speed_and_roughness_is_the_monte_carlo_of_each_point():
     from maglevsim import study as st
+    from maglevsim.batch.montecarlo import monte_carlo
     from maglevsim.config.case import case_from_dict
-    from maglevsim.montecarlo import monte_carlo
 
     spec = st.parse({"case": BASE, "axes": {"irregularity.spectrum": ["fra-3", "fra-5"],
                                             "speed": [60.0]}})

@@ -29,13 +29,15 @@ def test_choose_step_solves_on_one_blas_thread(monkeypatch):
     before = _blas_threads()
     choose_step(system, 100.0)
     assert len(seen) == 2  # the frozen system (batched) and the vehicle
-    assert all(threads == [1] * len(before) for threads in seen)
+    # every BLAS library one thread (scipy's may load during the call: compare each, not the
+    # count of libraries seen before it)
+    assert all(threads and set(threads) == {1} for threads in seen), (seen, before)
     assert _blas_threads() == before  # restored afterwards
 
 
 def test_sweep_workers_use_one_blas_thread():
     # the pool sweeps share (spawned workers)
-    pool = importlib.import_module("maglevsim.sweep")._pool(2)
+    pool = importlib.import_module("maglevsim.batch.runner")._pool(2)
     info = pool.submit(threadpoolctl.threadpool_info).result(timeout=120)
     blas = [i for i in info if i["user_api"] == "blas"]
     assert blas and all(i["num_threads"] == 1 for i in blas)

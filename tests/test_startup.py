@@ -69,7 +69,7 @@ def test_submodule_import_does_not_shadow_the_functions():
             "assert not isinstance(ms.simulate, types.ModuleType)\n"
             "assert not isinstance(ms.sweep, types.ModuleType)\n"
             "assert simulate is sys.modules['maglevsim.runs.steady'].simulate\n"
-            "assert sweep is sys.modules['maglevsim.sweep'].sweep")
+            "assert sweep is sys.modules['maglevsim.batch.sweep'].sweep")
     out = _python("import sys\n" + code)
     assert out.returncode == 0, out.stderr
 

@@ -18,11 +18,11 @@ import numpy as np
 import pytest
 
 import maglevsim as ms
+from maglevsim.batch.sweep import METRICS, SweepResult, sweep
 from maglevsim.errors import ParameterError
-from maglevsim.sweep import METRICS, SweepResult, sweep
 
 # the module (``maglevsim.sweep`` may also be the function, re-exported by the package)
-sweep_module = importlib.import_module("maglevsim.sweep")
+sweep_module = importlib.import_module("maglevsim.batch.points")  # its work function
 RATIOS = [0.3, 0.4, 0.5, 0.6]
 
 
@@ -289,7 +289,7 @@ def test_corrupt_or_foreign_checkpoint_is_recomputed(case, tmp_path):
     first = sweep(case, speed_ratio=ratios, coupling="uncoupled", checkpoint=tmp_path)
     files = sorted(tmp_path.glob("point-*.json"))
     files[0].write_text('{"trunc')
-    from maglevsim.sweep import CheckpointWarning
+    from maglevsim.batch.sweep import CheckpointWarning
 
     with pytest.warns(CheckpointWarning, match="point-"):
         again = sweep(case, speed_ratio=ratios, coupling="uncoupled", checkpoint=tmp_path)

@@ -29,7 +29,7 @@ _NAMES = {
     "Guideway": ("model.guideway", "Guideway"),
     "Result": ("runs.result", "Result"), "SolverInfo": ("runs.result", "SolverInfo"),
     "simulate": ("runs.steady", "simulate"),
-    "SweepResult": ("sweep", "SweepResult"), "sweep": ("sweep", "sweep"),
+    "SweepResult": ("batch.sweep_result", "SweepResult"), "sweep": ("batch.sweep", "sweep"),
     "Vehicle": ("model.vehicle", "Vehicle"),
     "simulate_passage": ("runs.passage", "simulate_passage"),
     "Viaduct": ("model.viaduct", "Viaduct"), "SpeedProfile": ("model.viaduct", "SpeedProfile"),
@@ -51,6 +51,7 @@ __all__ = ["presets", "Case", "SolverSettings", "Guideway", "Vehicle", "Result",
            "simulate_passage", "Viaduct", "SpeedProfile"]
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
+    from .batch.sweep import SweepResult, sweep
     from .errors import MaglevsimError, ParameterError, SimulationDiverged
     from .model import presets
     from .model.case import Case, SolverSettings
@@ -60,7 +61,6 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
     from .runs.passage import simulate_passage
     from .runs.result import Result, SolverInfo
     from .runs.steady import simulate
-    from .sweep import SweepResult, sweep
 
 
 def __getattr__(name: str) -> Any:

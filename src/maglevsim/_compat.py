@@ -45,6 +45,10 @@ _PATHS: dict[str, str | tuple[str, ...]] = {
     "config_ems": "config.ems", "config_irregularity": "config.irregularity",
     "config_modal": "config.modal", "passage_config": "config.passage",
     "overrides": "config.overrides",
+    # batch/: many runs
+    "sweep": ("batch.sweep", "batch.runner", "batch.points"),
+    "sweep_result": "batch.sweep_result", "montecarlo": "batch.montecarlo",
+    "passage_sweep": "batch.passage_sweep", "passage_sweep_bridge": "batch.passage_bridge",
 }
 
 #: old module path -> new module path(s)

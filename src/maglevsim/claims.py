@@ -22,8 +22,8 @@ from .errors import ParameterError
 from .variants import REST_MAX_UNITS
 
 if TYPE_CHECKING:  # pragma: no cover
+    from .batch.sweep_result import SweepResult
     from .reproduce import Study
-    from .sweep_result import SweepResult
 
 __all__ = ["Claim", "check_claims", "criterion", "line_powers", "deflection_duration",
            "ARGUED", "OUTSIDE", "STAGGERED_TOL", "N_HARMONICS", "DURATION_LEVEL"]

@@ -1,4 +1,4 @@
-"""Result files: :class:`~maglevsim.Result` and :class:`~maglevsim.sweep.SweepResult` as xarray
+"""Result files: :class:`~maglevsim.Result` and :class:`~maglevsim.SweepResult` as xarray
 datasets and netCDF-4 files (written with the ``h5netcdf`` engine).
 
 Layout
@@ -62,13 +62,13 @@ import numpy as np
 import xarray as xr
 
 from ._version import __version__
+from .batch.sweep import SweepResult
 from .config.case import case_from_dict, case_to_toml
 from .errors import MISSING, ParameterError, Shown
 from .files import atomic_write
 from .modal_io import modal_arrays, modal_variables
 from .runs import schema
 from .runs.result import Result, SolverInfo, run_message
-from .sweep import SweepResult
 
 __all__ = ["save", "load", "write_netcdf", "to_xarray", "from_xarray", "result_to_xarray",
            "ems_to_xarray", "save_ems", "load_ems",

@@ -1,5 +1,5 @@
 """The output of ``maglevsim sweep CASE.toml`` for a case with a ``[passage]`` table: one
-single passage per constant speed (:func:`maglevsim.passage_sweep.sweep_passage`).
+single passage per constant speed (:func:`maglevsim.batch.passage_sweep.sweep_passage`).
 
 Called by :func:`maglevsim.cli.sweep.sweep_command` (one branch there, importing this module
 inside the command: the CLI's command modules import only ``cli/common.py`` at the top, as
@@ -91,13 +91,13 @@ def passage_sweep_command(case_file: Path, given: dict[str, Any], *, values,
     fig_path = plot_path if plot_path is not None else out.with_suffix(".png")
     figure_format("--plot", fig_path)
     writable_file("--plot", fig_path)
-    from . import passage_sweep as psw  # the solver and numba: here, not for --help
+    from .batch import passage_sweep as psw  # the solver and numba: here, not for --help
 
     metrics = None
     if bridge:  # as run --passage --bridge: units and checks files refused before any run,
         #          every shipped checks file by default
         from . import passage_bridge_output as pbc
-        from .passage_sweep_bridge import BridgeMetrics
+        from .batch.passage_bridge import BridgeMetrics
 
         pbc.check_viaduct(viaduct)
         metrics = BridgeMetrics(static_correction, tuple(pbc.load_checks_option(checks)))

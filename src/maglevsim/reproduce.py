@@ -25,12 +25,12 @@ from typing import Any
 import numpy as np
 
 from . import comfort, variants
+from .batch.sweep import SweepResult, sweep
 from .claims import Claim, check_claims  # the claims' entry point stays here
 from .errors import check_choice
 from .model import presets
 from .runs.result import Result
 from .runs.steady import simulate
-from .sweep import SweepResult, sweep
 
 __all__ = ["StudySettings", "Study", "run_study", "paper_sweeps", "check_claims", "FIGURES",
            "Claim", "periodic_record", "deflection_history", "READING_FIGURES"]

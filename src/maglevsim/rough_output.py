@@ -83,7 +83,7 @@ def _print_mc(mc, label: str) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    from .montecarlo import PERCENTILES
+    from .batch.montecarlo import PERCENTILES
     from .runs.rough import STATISTICS
 
     irr = mc.case.irregularity
@@ -104,7 +104,7 @@ def run_rough(case, label: str, *, speed, speed_ratio, coupling: str, dt, as_jso
               criterion=None) -> None:
     """The rough branch of ``maglevsim run`` (module docstring); ``criterion``: a PSD
     criterion file drawn on the acceleration PSD (checked before the run)."""
-    from .montecarlo import monte_carlo
+    from .batch.montecarlo import monte_carlo
     from .runs.rough import simulate_rough
 
     if criterion is not None:

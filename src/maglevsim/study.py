@@ -10,7 +10,7 @@ A study file (TOML) names a base case and the axes of a grid::
                                        # unit map, stable (0/1), margin (maglevsim.stability_map)
     # bridge = { static_correction = true, checks = ["maglev-deflection"] }
     #                                  # a [passage] base case: each passage's bridge figures
-    #                                  # (maglevsim.passage_sweep_bridge), checks relative to
+    #                                  # (maglevsim.batch.passage_bridge), checks relative to
     #                                  # this file
 
     [case]                             # the base case: a case file's content ...
@@ -44,7 +44,7 @@ per-magnet values scale). Each axis value is checked against the parameter table
 :class:`~maglevsim.errors.ParameterError` of a bad case file.
 
 :func:`run` runs every point to the steady state with the sweep's runner
-(:func:`maglevsim.sweep.run_points`: process pool, Dask, checkpoints; bit for bit the
+(:func:`maglevsim.batch.sweep.run_points`: process pool, Dask, checkpoints; bit for bit the
 serial result) and returns one :class:`xarray.Dataset` with a dimension per axis (plus ``xi``
 and ``car`` where a metric has them) holding every metric of
 :data:`maglevsim.runs.schema.SWEEP_FIELDS`, ``max_deflection_ratio``, the speed ratio, v_c and y_m
@@ -52,7 +52,7 @@ of each point; the study file's text and the version are attributes. :func:`save
 :func:`load` write and read it as netCDF.
 
 A base case with a ``[passage]`` table makes every point a single passage over its viaduct at
-a constant speed (:mod:`maglevsim.passage_sweep`): the axes may then also be
+a constant speed (:mod:`maglevsim.batch.passage_sweep`): the axes may then also be
 ``passage.approach``, ``passage.exit`` and ``passage.units.<i>.<key>`` (entry ``i``, 0-based,
 of ``[[passage.units]]``; ``count``, ``start`` or a ``[guideway]`` key); ``speed`` is the
 operating axis (not ``speed_ratio``), and limits, an optimum and ``stability`` are not yet
@@ -277,7 +277,7 @@ def _axis_param(where: str, key: str, known: dict[str, Param]) -> Param:
     if key in known:
         return known[key]
     if key.split(".", 1)[0] == "passage":  # a [passage] table's entry (passage_sweep.py)
-        from .passage_sweep import axis_param
+        from .batch.passage_sweep import axis_param
 
         try:
             return axis_param(key)
@@ -299,7 +299,7 @@ def _axis_param(where: str, key: str, known: dict[str, Param]) -> Param:
 
 def axis_param_of(name: str) -> Param:
     """The :class:`~maglevsim.model.params.Param` of any axis name (:func:`axis_names`, or a
-    ``passage.<...>`` address: :func:`maglevsim.passage_sweep.axis_param`)."""
+    ``passage.<...>`` address: :func:`maglevsim.batch.passage_sweep.axis_param`)."""
     return _axis_param("axes", name, axis_names())
 
 
@@ -349,7 +349,7 @@ def _positive(name: str, value: Any) -> float:
 def _bridge(raw: Any, base: dict, file) -> Any:
     """The study file's ``bridge`` entry: ``true`` or a table ``{static_correction = bool,
     checks = [names or paths relative to the study file]}`` -> a
-    :class:`~maglevsim.passage_sweep_bridge.BridgeMetrics` (checks read now), for a base case
+    :class:`~maglevsim.batch.passage_bridge.BridgeMetrics` (checks read now), for a base case
     with a ``[passage]`` table only; None when absent or false."""
     if raw is MISSING or raw is False:
         return None
@@ -375,7 +375,7 @@ def _bridge(raw: Any, base: dict, file) -> Any:
     where = Path(file).parent if file is not None else None
     resolved = [str(where / c) if where is not None and c.endswith(".csv")
                 and not Path(c).is_absolute() else c for c in checks]
-    from .passage_sweep_bridge import bridge_metrics
+    from .batch.passage_bridge import bridge_metrics
 
     try:
         return bridge_metrics(corr, resolved or None)
@@ -542,8 +542,8 @@ def parse(doc: Mapping[str, Any], *, text: str = "", file: str | os.PathLike | N
         raise ParameterError("grid", Shown(f"{study.n_points} points"),
                              f"at most max_points = {max_points} points (raise max_points in "
                              "the study file, or confirm with --yes / yes=True)")
-    if "passage" in base:  # single passages (maglevsim.passage_sweep)
-        from .passage_sweep import check_study
+    if "passage" in base:  # single passages (maglevsim.batch.passage_sweep)
+        from .batch.passage_sweep import check_study
 
         check_study(study)
     elif any(n.split(".", 1)[0] == "passage" for n in [*names, *linked]):
@@ -622,7 +622,7 @@ def cases(study: Study) -> list:
                 d = _point_dict(study.base, dict(key))
                 built[key] = case_from_dict(d, base_dir=study.base_dir)
                 if passage:
-                    from .passage_sweep import study_viaduct
+                    from .batch.passage_sweep import study_viaduct
 
                     vias[key] = study_viaduct(d, built[key], study.base_dir)
             except ParameterError as exc:
@@ -654,7 +654,7 @@ def run(study: Study | str | os.PathLike, *, workers: int = 1, scheduler: str = 
     ----------
     study : Study or path-like
     workers, scheduler, address, checkpoint, progress
-        As for :func:`maglevsim.sweep.sweep` (the same runner and checkpoint files: a point
+        As for :func:`maglevsim.batch.sweep.sweep` (the same runner and checkpoint files: a point
         checkpointed by a sweep is reused by a study and vice versa).
     yes : bool
         Allow more points than the study's ``max_points`` (a path only).
@@ -664,8 +664,9 @@ def run(study: Study | str | os.PathLike, *, workers: int = 1, scheduler: str = 
     xarray.Dataset
         Dimensions: the study's axes (``point`` for a zipped grid), ``xi``, ``car``.
     """
+    from .batch.points import SCHEDULERS, _checkpoint_dir
+    from .batch.runner import run_points
     from .errors import check_choice, check_int, check_path
-    from .sweep import SCHEDULERS, _checkpoint_dir, run_points
 
     if not isinstance(study, Study):
         study = load_study(study, yes=yes)
@@ -678,7 +679,7 @@ def run(study: Study | str | os.PathLike, *, workers: int = 1, scheduler: str = 
         check_path("checkpoint", checkpoint, "a directory path (str or path-like), or None")
     items = cases(study)
     if "passage" in study.base:  # single passages over the viaduct (passage_sweep.py)
-        from .passage_sweep import run_study
+        from .batch.passage_sweep import run_study
 
         return run_study(study, items, workers=workers, scheduler=scheduler, address=address,
                          directory=_checkpoint_dir(checkpoint) if checkpoint is not None

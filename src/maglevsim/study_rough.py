@@ -2,8 +2,8 @@
 Monte Carlo samples.
 
 A study whose base case has an ``[irregularity]`` table (:mod:`maglevsim.study`) runs every
-point as :func:`maglevsim.montecarlo.monte_carlo` would: ``irregularity.samples`` samples from
-its master seed, all points' samples handed together to :func:`maglevsim.sweep.run_points`
+point as :func:`maglevsim.batch.montecarlo.monte_carlo` would: ``irregularity.samples`` samples from
+its master seed, all points' samples handed together to :func:`maglevsim.batch.sweep.run_points`
 (pool, Dask; no checkpoints). Axes may be ``irregularity.<key>``
 (:data:`maglevsim.model.irregularity.IRREGULARITY` and ``irregularity.spectrum``, e.g.
 ``"irregularity.spectrum" = ["fra-3", "fra-4", "fra-5"]``).
@@ -47,10 +47,10 @@ def run(study, items: list, *, workers: int = 1, scheduler: str = "processes",
     the Dataset (module docstring)."""
     import xarray as xr
 
+    from .batch.montecarlo import PERCENTILES, sample_statistics
+    from .batch.runner import run_points
     from .errors import ParameterError
-    from .montecarlo import PERCENTILES, sample_statistics
     from .runs.rough import STATISTICS
-    from .sweep import run_points
 
     for key in study.limits:  # never dropped silently: only the comfort limits apply here
         if key not in ("a_w_limit", "sperling_limit"):

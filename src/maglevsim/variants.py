@@ -4,7 +4,7 @@ The paper gives the coupled single-span peak as 1.5 at v/v_c = 0.4; maglevsim (a
 independent solver from the paper's equations) gives about 1.64 at 0.6. :func:`run_variants`
 computes the coupled and uncoupled Y_g = max |w(L/2)| / y_m of the 1-car, 1-magnet vehicle of
 Fig. 3 on a single span, at every speed ratio of the study, under each reading of
-:func:`variant_cases`, through :func:`maglevsim.sweep.run_points` (one pool for all of them;
+:func:`variant_cases`, through :func:`maglevsim.batch.sweep.run_points` (one pool for all of them;
 equal points run once). :func:`spans_from_rest` counts the units a vehicle starting from
 zero initial conditions needs to reach the steady state (the paper: "< 100").
 
@@ -21,9 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .batch.runner import run_points
 from .model import presets
 from .model.case import Case
-from .sweep import run_points
 
 __all__ = ["VariantRow", "variant_cases", "run_variants", "spans_from_rest",
            "k21_factor2_stiffness", "REST_UNITS", "REST_MAX_UNITS", "LOW_RATIO"]

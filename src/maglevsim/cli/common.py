@@ -463,7 +463,7 @@ def fmt(x: float) -> str:
 def points_progress(enabled: bool, label: str,
                     unit: str) -> Iterator[Callable[[int, int], None] | None]:
     """A rich progress bar with ETA on stderr (``label``, done/total ``unit``); yields the
-    ``progress(done, total)`` callback of :func:`maglevsim.sweep.run_points` (None when
+    ``progress(done, total)`` callback of :func:`maglevsim.batch.sweep.run_points` (None when
     disabled)."""
     if not enabled:
         yield None

@@ -30,7 +30,7 @@ _OPTIONS = {"workers": "--workers", "checkpoint": "--checkpoint", "address": "--
             "scheduler": "--dask"}
 
 
-#: --metric -> the metric of a [passage] study (maglevsim.passage_sweep.passage_metrics)
+#: --metric -> the metric of a [passage] study (maglevsim.batch.passage_sweep.passage_metrics)
 PASSAGE_METRIC = {"deflection_ratio": "max_deflection_ratio", "deflection": "max_deflection",
                   "car_acceleration": "max_car_acceleration",
                   "magnet_acceleration": "max_magnet_acceleration", "a_w": "a_w",
@@ -93,7 +93,7 @@ def study_command(study_file: Path | None, out: Path | None, plot_path: Path | N
     from .. import study as st
 
     spec = st.load_study(study_file, yes=yes)
-    passage = "passage" in spec.base  # single passages (maglevsim.passage_sweep)
+    passage = "passage" in spec.base  # single passages (maglevsim.batch.passage_sweep)
     if passage and plot_path is not None and spec.grid == "zip":
         raise ParameterError("--plot", str(plot_path), "no --plot for a zipped [passage] "
                              "study (its speed is not a dimension: plot from its Dataset)")

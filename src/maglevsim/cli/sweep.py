@@ -234,7 +234,7 @@ def sweep_command(case_file: Path | None, preset: str | None, n_cars: int | None
         figure_format("--plot", plot_path)  # an unknown suffix is refused before the run
         writable_file("--plot", plot_path)
     speeds = {"speed_ratio": values} if ratio_range is not None else {"speed": values}
-    from ..sweep import sweep as run_sweep  # the solver and numba: here, not for --help
+    from ..batch.sweep import sweep as run_sweep  # the solver and numba: here, not for --help
 
     compile_notice()
     done = [0]  # speeds finished (found in the checkpoint or computed)

@@ -2,7 +2,7 @@
 takes ``ax=`` and returns it, and never calls ``plt.show()``.
 
 * :mod:`.results` - one run (:class:`maglevsim.Result`): histories.
-* :mod:`.sweeps` - a speed sweep (:class:`maglevsim.sweep.SweepResult`) against v / v_c.
+* :mod:`.sweeps` - a speed sweep (:class:`maglevsim.batch.sweep.SweepResult`) against v / v_c.
 """
 
 from .results import (

@@ -1,9 +1,9 @@
-"""Plots of passage sweeps and studies (:mod:`maglevsim.passage_sweep`): each metric against
+"""Plots of passage sweeps and studies (:mod:`maglevsim.batch.passage_sweep`): each metric against
 the constant speed of the passage. Every function takes a Dataset (``PassageSweep.to_xarray()``
 or a passage study's), draws into ``ax=`` when given and returns the Axes; it never calls
 ``plt.show()``. The metrics are taken from the Dataset as they come (names, units and long
 names from the variables' attributes), so a metric added to
-:func:`maglevsim.passage_sweep.passage_metrics` is drawn without being listed here.
+:func:`maglevsim.batch.passage_sweep.passage_metrics` is drawn without being listed here.
 """
 
 from __future__ import annotations
@@ -80,7 +80,7 @@ def plot_metric(ds, metric: str = "max_deflection_ratio", ax=None, *, label: str
     Parameters
     ----------
     ds : xarray.Dataset
-        A passage sweep's (:meth:`maglevsim.passage_sweep.PassageSweep.to_xarray`) or a
+        A passage sweep's (:meth:`maglevsim.batch.passage_sweep.PassageSweep.to_xarray`) or a
         passage study's Dataset, with a ``speed`` dimension.
     metric : str
         A variable of ``ds``, :data:`UNIT_PANEL` for every unit's peak deflection ratio, or

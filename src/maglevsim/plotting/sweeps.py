@@ -1,4 +1,4 @@
-"""Plots of a speed sweep (:class:`maglevsim.sweep.SweepResult`) against v / v_c. Every
+"""Plots of a speed sweep (:class:`maglevsim.batch.sweep.SweepResult`) against v / v_c. Every
 function takes ``ax=`` and returns it, and never calls ``plt.show()``.
 
 Overlays work as for one run (:mod:`maglevsim.plotting.results`): ``ax`` of an earlier plot,
@@ -144,7 +144,7 @@ def plot_sweep(sweep_result, metric: str = "deflection_ratio", ax=None, *,
 
     Parameters
     ----------
-    sweep_result : maglevsim.sweep.SweepResult
+    sweep_result : maglevsim.batch.sweep.SweepResult
     metric : {"deflection_ratio", "car_acceleration", "magnet_acceleration", "comfort"}
     ax : matplotlib Axes, optional
         Draw into it (overlay); default a new figure.

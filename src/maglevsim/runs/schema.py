@@ -1,5 +1,5 @@
 """The results schema: every field of :class:`~maglevsim.Result`, :class:`SolverInfo` and
-:class:`~maglevsim.sweep.SweepResult`, declared once.
+:class:`~maglevsim.batch.sweep.SweepResult`, declared once.
 
 Each table row (:class:`Field`) gives a field's name (the Python attribute and the netCDF
 variable or attribute), its dimensions, units, long name and dtype. The tables drive equality
@@ -7,7 +7,7 @@ variable or attribute), its dimensions, units, long name and dtype. The tables d
 files (:mod:`maglevsim.io`), :meth:`SweepResult.at` and :meth:`SweepResult.metric`.
 
 Adding a sweep metric is one line in :data:`SWEEP_FIELDS`: a :class:`Field` with a ``point``
-function (the value at one speed from a :class:`~maglevsim.sweep.Point`) and, to make
+function (the value at one speed from a :class:`~maglevsim.batch.sweep.Point`) and, to make
 :meth:`SweepResult.metric` / ``peak`` know it, a ``metric`` name.
 
 This module imports only numpy: physics modules may import it.
@@ -49,7 +49,7 @@ class Field:
         netCDF name when it differs from ``name`` (coordinates: ``obs_xi`` is ``xi``).
     point : callable, optional
         Sweep fields only: ``point(p) -> value`` at one speed, ``p`` a
-        :class:`maglevsim.sweep.Point`; a float, int, bool, str or a list of them.
+        :class:`maglevsim.batch.sweep.Point`; a float, int, bool, str or a list of them.
     metric : str, optional
         Sweep fields only: the name :meth:`SweepResult.metric` knows it by (fields with a
         second dimension reduce to their maximum over it, or select ``xi``).
@@ -147,15 +147,15 @@ SOLVER_FIELDS: tuple[Field, ...] = (
 
 
 # ---------------------------------------------------------------------------------- sweep
-#: :class:`maglevsim.sweep.SweepResult` besides ``case``: one value for the whole sweep
+#: :class:`maglevsim.batch.sweep.SweepResult` besides ``case``: one value for the whole sweep
 SWEEP_HEADER: tuple[Field, ...] = (
     Field("coupling", (), "", "coupling scheme", "str"),
     Field("static_deflection", (), "m", "y_m = W L^3 / (48 EI), W the whole vehicle's weight"),
     Field("obs_xi", ("xi",), "1", "observation point x / L", var="xi"),
 )
 
-#: :class:`maglevsim.sweep.SweepResult`: one value per speed (speed the first dimension);
-#: ``p`` is a :class:`maglevsim.sweep.Point` (``p.result``, ``p.car``, ``p.magnet``,
+#: :class:`maglevsim.batch.sweep.SweepResult`: one value per speed (speed the first dimension);
+#: ``p`` is a :class:`maglevsim.batch.sweep.Point` (``p.result``, ``p.car``, ``p.magnet``,
 #: ``p.ride``). Add a metric here, in one line.
 SWEEP_FIELDS: tuple[Field, ...] = (
     Field("speed", ("speed",), "m/s", "vehicle speed v", point=lambda p: p.result.speed),

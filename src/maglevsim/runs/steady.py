@@ -129,7 +129,7 @@ def simulate(case: Case, speed: float | None = None, *, speed_ratio: float | Non
         raise ParameterError("irregularity", case.irregularity.source,
                              "None for simulate() (the periodic steady state of a smooth "
                              "guideway): a rough guideway runs with "
-                             "maglevsim.runs.rough.simulate_rough (or maglevsim.montecarlo)")
+                             "maglevsim.runs.rough.simulate_rough (or maglevsim.batch.montecarlo)")
     if getattr(case, "ems", None) is not None:  # nor EMS magnets run as the passive primary
         raise ParameterError("ems", "an EmsSuspension", "None for simulate() (the steady "
                              "state of the passive model): EMS magnets run with "

@@ -100,7 +100,7 @@ class StepChoice:
     growth_rate: float = 0.0
 
 
-_CONTROLLER = None
+_CONTROLLER: tuple | None = None  # (len(sys.modules) when made, the controller)
 
 
 def blas_single_thread():
@@ -108,8 +108,9 @@ def blas_single_thread():
 
     The set-up's dense eigenvalue solves are small (tens to a few hundred rows), where
     threaded BLAS only costs: with another busy process on a 2-core machine it slows them
-    5-10x. The :class:`threadpoolctl.ThreadpoolController` is made once (it inspects the
-    loaded libraries) and reused.
+    5-10x. The :class:`threadpoolctl.ThreadpoolController` (it inspects the loaded libraries)
+    is reused while no module has been imported since it was made: an import may load another
+    BLAS (scipy's own), which an older controller would leave threaded.
 
     Examples
     --------
@@ -120,11 +121,13 @@ def blas_single_thread():
     [1.0, 2.0]
     """
     global _CONTROLLER
-    if _CONTROLLER is None:
+    import sys
+
+    if _CONTROLLER is None or _CONTROLLER[0] != len(sys.modules):
         from threadpoolctl import ThreadpoolController
 
-        _CONTROLLER = ThreadpoolController()
-    return _CONTROLLER.limit(limits=1, user_api="blas")
+        _CONTROLLER = (len(sys.modules), ThreadpoolController())
+    return _CONTROLLER[1].limit(limits=1, user_api="blas")
 
 
 def rk4_amplification(z: np.ndarray) -> np.ndarray:

@@ -3,7 +3,7 @@
 Sample ``i`` runs :func:`maglevsim.runs.rough.simulate_rough` with the ``i``-th child of
 ``numpy.random.SeedSequence(master_seed).spawn(samples)`` (:func:`maglevsim.model.irregularity.
 rng_of`); the samples run serially, in a process pool or on Dask through
-:func:`maglevsim.sweep.run_points` (the sweep's machinery: same pool, interrupt handling and
+:func:`maglevsim.batch.sweep.run_points` (the sweep's machinery: same pool, interrupt handling and
 Dask client), each worker getting plain picklable data and returning the sample's statistics.
 The same master seed gives the same bits serially and in parallel; the result holds every
 sample's statistics and their mean, standard deviation and percentiles.
@@ -19,11 +19,11 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ParameterError, check_choice, check_int
-from .model.case import Case
-from .model.irregularity import Irregularity
-from .runs.rough import STATISTICS, simulate_rough
-from .runs.steady import check_case, resolve_speed
+from ..errors import ParameterError, check_choice, check_int
+from ..model.case import Case
+from ..model.irregularity import Irregularity
+from ..runs.rough import STATISTICS, simulate_rough
+from ..runs.steady import check_case, resolve_speed
 
 __all__ = ["MonteCarloResult", "monte_carlo", "PERCENTILES", "sample_statistics"]
 
@@ -149,7 +149,7 @@ def monte_carlo(case: Case, speed: float | None = None, *, speed_ratio: float | 
     master_seed : int, optional
         Default ``case.irregularity.master_seed``, else its ``seed``.
     workers, scheduler, address
-        As for :func:`maglevsim.sweep.sweep`.
+        As for :func:`maglevsim.batch.sweep.sweep`.
     progress : callable, optional
         ``progress(done, total)``.
 
@@ -157,7 +157,8 @@ def monte_carlo(case: Case, speed: float | None = None, *, speed_ratio: float | 
     -------
     MonteCarloResult
     """
-    from .sweep import SCHEDULERS, run_points
+    from .points import SCHEDULERS
+    from .runner import run_points
 
     check_case(case)
     irr = case.irregularity

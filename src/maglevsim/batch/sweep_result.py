@@ -12,10 +12,10 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ParameterError, check_choice, check_int, check_range
-from .model.case import Case
-from .model.vehicle import GRAVITY
-from .runs import schema
+from ..errors import ParameterError, check_choice, check_int, check_range
+from ..model.case import Case
+from ..model.vehicle import GRAVITY
+from ..runs import schema
 
 __all__ = ["SweepResult", "METRICS"]
 
@@ -263,13 +263,13 @@ class SweepResult:
         Pass the ``ax`` of an earlier plot and a ``label`` per sweep to overlay sweeps: one
         legend, one top speed axis; ``line_kwargs`` go to :meth:`matplotlib.axes.Axes.plot`.
         """
-        from .plotting import sweeps
+        from ..plotting import sweeps
 
         return sweeps.plot_sweep(self, metric, ax=ax, label=label, **line_kwargs)
 
     # ------------------------------------------------------------------ display, pandas
     def _summary_rows(self) -> list[tuple[str, str]]:
-        from .runs.result import _g, case_line
+        from ..runs.result import _g, case_line
 
         n = len(self)
         rows = [("case", case_line(self.case, self.coupling))]
@@ -298,7 +298,7 @@ class SweepResult:
                 + "\n".join(f"  {k}: {v}" for k, v in rows[1:]) + ">")
 
     def _repr_html_(self) -> str:
-        from .runs.result import html_table
+        from ..runs.result import html_table
 
         return html_table("maglevsim SweepResult", self._summary_rows())
 

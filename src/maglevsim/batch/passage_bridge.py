@@ -2,7 +2,7 @@
 reactions and deck acceleration on a viaduct as built, passed once, at varying speed").
 
 :class:`BridgeMetrics` is a ``metrics`` function of
-:func:`maglevsim.passage_sweep.sweep_passage`: for each passage it evaluates
+:func:`maglevsim.batch.passage_sweep.sweep_passage`: for each passage it evaluates
 :func:`maglevsim.bridge.passage_quantities` and returns the numbers of
 :meth:`~maglevsim.bridge.PassageBridge.summary` (:data:`maglevsim.bridge.passage.SUMMARY_KEYS`)
 named ``bridge_<key>``: the governing DAFs and where and when they occur, the largest moments,
@@ -48,7 +48,7 @@ class BridgeMetrics:
     checks: tuple = ()
 
     def __call__(self, res) -> dict[str, float]:
-        from .bridge import passage_quantities
+        from ..bridge import passage_quantities
 
         summary = passage_quantities(res, static_correction=self.static_correction,
                                      checks=list(self.checks) or None).summary()
@@ -72,8 +72,8 @@ def bridge_metrics(static_correction: bool = False, checks=None) -> BridgeMetric
     checks : list of str or path, optional
         Names of shipped checks files or paths (:func:`maglevsim.bridge.checks.load_checks`).
     """
-    from .bridge.checks import load_checks
-    from .errors import check_bool
+    from ..bridge.checks import load_checks
+    from ..errors import check_bool
 
     rows = tuple(load_checks(checks)) if checks else ()
     return BridgeMetrics(check_bool("static_correction", static_correction), rows)
@@ -91,7 +91,7 @@ def bridge_attrs(name: str) -> tuple[str, str] | None:
     if not name.startswith(PREFIX):
         return None
     key = name[len(PREFIX):]
-    from .bridge.passage import SUMMARY_KEYS
+    from ..bridge.passage import SUMMARY_KEYS
 
     long_name = "bridge: " + key.replace("_", " ")
     for pattern, text in SUMMARY_KEYS.items():

@@ -5,7 +5,7 @@ and keeps, per speed, the flat metrics of :func:`passage_metrics` in a
 :class:`PassageSweep`; :func:`maglevsim.study.run` runs a study whose base case has a
 ``[passage]`` table through :func:`run_study` (a grid over any case parameter, the
 passage's included: ``passage.approach``, ``passage.exit``, ``passage.units.<i>.<key>``).
-Both use the sweep's runner, :func:`maglevsim.sweep.run_points`, with the point kind
+Both use the sweep's runner, :func:`maglevsim.batch.sweep.run_points`, with the point kind
 :func:`point_kind` (serial, processes, Dask, checkpoints, progress, Ctrl-C: one code path;
 results bit for bit those of :func:`~maglevsim.runs.passage.simulate_passage`).
 
@@ -57,7 +57,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import BudgetExceeded, ParameterError, brief, check_callable, check_numbers
+from ..errors import BudgetExceeded, ParameterError, brief, check_callable, check_numbers
 
 __all__ = ["passage_metrics", "metric_attrs", "sweep_passage", "PassageSweep", "point_kind",
            "check_budget", "run_study", "save", "load", "viaduct_doc", "viaduct_from_doc",
@@ -90,7 +90,7 @@ def metric_attrs(name: str) -> tuple[str, str]:
     metric added by a caller's ``metrics`` function)."""
     if name in _ATTRS:
         return _ATTRS[name]
-    from .passage_sweep_bridge import bridge_attrs
+    from .passage_bridge import bridge_attrs
 
     bridged = bridge_attrs(name)
     if bridged is not None:
@@ -107,7 +107,7 @@ def metric_attrs(name: str) -> tuple[str, str]:
 # ---------------------------------------------------------------------------------- metrics
 def _comfort(res) -> dict[str, float]:
     """Ride comfort of the worst car over the whole passage record (module docstring)."""
-    from .comfort import comfort_summary
+    from ..comfort import comfort_summary
 
     acc = res.car_acceleration()
     if acc.size == 0:
@@ -168,8 +168,8 @@ def viaduct_doc(viaduct) -> dict:
 
 def viaduct_from_doc(doc: dict):
     """The :class:`~maglevsim.model.viaduct.Viaduct` of :func:`viaduct_doc`."""
-    from .model.guideway import Guideway
-    from .model.viaduct import Viaduct
+    from ..model.guideway import Guideway
+    from ..model.viaduct import Viaduct
 
     def unit(d: dict) -> Guideway:
         fields: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v
@@ -184,8 +184,8 @@ def viaduct_from_doc(doc: dict):
 def _key(item: tuple, metrics: Callable | None) -> str:
     """Hash naming a passage point's checkpoint: of the whole case, the viaduct, the
     coupling, the speed, the metrics (their layout and any extra function) and the version."""
-    from ._version import __version__
-    from .sweep import CHECKPOINT_FORMAT, _callable_name
+    from .._version import __version__
+    from .points import CHECKPOINT_FORMAT, _callable_name
 
     case, coupling, speed, viaduct = item
     doc = {"kind": "passage", "format": CHECKPOINT_FORMAT, "metrics_format": METRICS_FORMAT,
@@ -211,7 +211,7 @@ def _check(metrics: dict) -> str | None:
 def _run_point(payload: tuple) -> dict:
     """Work function of every scheduler: ``(case, coupling, speed, viaduct, metrics)`` in,
     the point's metrics out (plain data)."""
-    from .runs.passage import simulate_passage
+    from ..runs.passage import simulate_passage
 
     case, coupling, speed, viaduct, metrics = payload
     res = simulate_passage(case, viaduct, speed, coupling=coupling)
@@ -227,9 +227,9 @@ def _run_point(payload: tuple) -> dict:
 
 @functools.cache
 def point_kind():
-    """The :class:`maglevsim.sweep.PointKind` of a single passage; items are ``(case,
+    """The :class:`maglevsim.batch.sweep.PointKind` of a single passage; items are ``(case,
     coupling, speed, viaduct)``."""
-    from .sweep import PointKind
+    from .runner import PointKind
 
     return PointKind("passage", _run_point, _key, _check)
 
@@ -261,7 +261,7 @@ def check_budget(items: list[tuple], *, workers: int = 1, where: Callable[[int],
     BudgetExceeded
         Naming ``max_steps`` or ``max_memory``, and the point.
     """
-    from .runs.passage import passage_plan
+    from ..runs.passage import passage_plan
 
     def name(i: int) -> str:
         return where(i) if where is not None else f"speed {items[i][2]:g} m/s"
@@ -325,7 +325,7 @@ class PassageSweep:
     def metric(self, name: str) -> np.ndarray:
         """One metric over speed (a :class:`ParameterError` names the known ones)."""
         if name not in self.values:
-            from .errors import choice_words
+            from ..errors import choice_words
 
             raise ParameterError("metric", name, choice_words(self.names))
         return self.values[name]
@@ -347,8 +347,8 @@ class PassageSweep:
         names in each variable's attributes; the case and viaduct in the attributes)."""
         import xarray as xr
 
-        from ._version import __version__
-        from .config.case import case_to_toml
+        from .._version import __version__
+        from ..config.case import case_to_toml
 
         data = {}
         for name, arr in self.values.items():
@@ -382,7 +382,7 @@ class PassageSweep:
 
     def plot(self, metric: str = "max_deflection_ratio", ax=None, **line_kwargs):
         """One metric against speed (:func:`maglevsim.plotting.passage_sweep.plot_metric`)."""
-        from .plotting.passage_sweep import plot_metric
+        from ..plotting.passage_sweep import plot_metric
 
         return plot_metric(self.to_xarray(), metric, ax=ax, **line_kwargs)
 
@@ -413,7 +413,7 @@ def sweep_passage(case, viaduct, speed: Sequence[float] | np.ndarray, *,
     speed : sequence of float
         Constant speeds, m/s, each > 0 (kept in the given order).
     coupling, workers, scheduler, address, checkpoint, progress
-        As :func:`maglevsim.sweep.sweep` (the same runner; passage checkpoints have keys of
+        As :func:`maglevsim.batch.sweep.sweep` (the same runner; passage checkpoints have keys of
         their own).
     metrics : callable, optional
         ``metrics(passage_result) -> dict`` of further float metrics per speed, added to
@@ -438,17 +438,13 @@ def sweep_passage(case, viaduct, speed: Sequence[float] | np.ndarray, *,
     >>> ps.metric("max_deflection_ratio").shape
     (2,)
     """
-    from .errors import check_choice, check_instance, check_int, check_path
-    from .model.viaduct import Viaduct
-    from .runs.steady import check_case
-    from .solver import get_scheme
-    from .sweep import (
-        SCHEDULERS,
-        _check_main_guard,
-        _check_metrics,
-        _checkpoint_dir,
-        run_points,
-    )
+    from ..errors import check_choice, check_instance, check_int, check_path
+    from ..model.viaduct import Viaduct
+    from ..runs.steady import check_case
+    from ..solver import get_scheme
+    from .points import SCHEDULERS, _checkpoint_dir
+    from .runner import _check_main_guard, run_points
+    from .sweep import _check_metrics
 
     check_case(case)
     check_instance("viaduct", viaduct, Viaduct, "a maglevsim.model.viaduct.Viaduct")
@@ -487,7 +483,7 @@ def _columns(points: list[dict]) -> dict[str, np.ndarray]:
 def save(ps: PassageSweep, path: str | os.PathLike) -> Path:
     """Write a :class:`PassageSweep` to the netCDF file ``path`` (atomic, via
     :func:`maglevsim.io.write_netcdf`)."""
-    from .io import write_netcdf
+    from ..io import write_netcdf
 
     return write_netcdf(ps.to_xarray(), path)
 
@@ -498,8 +494,8 @@ def load(path: str | os.PathLike) -> PassageSweep:
 
     import xarray as xr
 
-    from .config.case import case_from_dict
-    from .io import ENGINE
+    from ..config.case import case_from_dict
+    from ..io import ENGINE
 
     p = Path(path)
     try:
@@ -530,8 +526,8 @@ def axis_param(key: str):
     ParameterError
         Naming the address and the forms allowed (one line).
     """
-    from .model import params
-    from .model.viaduct import UNIT_ENTRY, VIADUCT
+    from ..model import params
+    from ..model.viaduct import UNIT_ENTRY, VIADUCT
 
     forms = ("passage.approach, passage.exit or passage.units.<i>.<key> (i: the 0-based "
              "index of a [[passage.units]] entry; key: count, start or a [guideway] key)")
@@ -556,7 +552,7 @@ def axis_param(key: str):
 
 def check_study(study) -> None:
     """What a study over a ``[passage]`` base case may not have (one-line errors)."""
-    from .errors import MISSING, Shown
+    from ..errors import MISSING, Shown
 
     base = study.base
     names = [a.name for a in study.axes] + list(study.linked)
@@ -590,7 +586,7 @@ def study_viaduct(d: dict, case, base_dir=None):
     the point's values written in) and its case (its ``[passage.speed]``, constant, is
     replaced by the speed axis); ``base_dir``: where the units' relative ``modal_data``
     paths start (:attr:`maglevsim.study.Study.base_dir`)."""
-    from .config.passage import passage_from_dict
+    from ..config.passage import passage_from_dict
 
     via, _ = passage_from_dict(d["passage"], case.guideway, base_dir)
     return via
@@ -602,9 +598,9 @@ def run_study(study, items: list[tuple], *, workers: int = 1, scheduler: str = "
               metrics: Callable | None = None):
     """Run a study's passage points (:func:`maglevsim.study.run` calls it) and return its
     Dataset: every metric of :func:`passage_metrics` (and of ``metrics``, e.g. the study's
-    ``bridge`` entry, :class:`maglevsim.passage_sweep_bridge.BridgeMetrics`) on the study's
+    ``bridge`` entry, :class:`maglevsim.batch.passage_bridge.BridgeMetrics`) on the study's
     grid dimensions."""
-    from .sweep import run_points
+    from .runner import run_points
 
     points_of = study.points()
 
@@ -622,7 +618,7 @@ def study_dataset(study, points: list[dict]):
     """The Dataset of a passage study (dims: the axes, or ``point`` for a zipped grid)."""
     import xarray as xr
 
-    from .study_data import axis_coords, study_attrs
+    from ..study_data import axis_coords, study_attrs
 
     dims, shape = study.dims, study.shape
     coords = axis_coords(study)
