@@ -31,7 +31,6 @@ TOP = {"maglevsim.errors": "base", "maglevsim.files": "base", "maglevsim._compat
        "maglevsim": "facade", "maglevsim.__main__": "facade"}
 #: flat modules not yet in their folder -> the layer they belong to (LAYOUT.md)
 FLAT = {
-    "io": "io", "io_rough": "io", "passage_io": "io", "modal_io": "io",
     "study": "study", "study_data": "study", "study_rough": "study", "stability_map": "study",
     "reproduce": "paper", "claims": "paper", "verdicts": "paper", "variants": "paper",
     "paper_numbers": "paper", "report": "paper", "report_data": "paper",

@@ -49,6 +49,8 @@ _PATHS: dict[str, str | tuple[str, ...]] = {
     "sweep": ("batch.sweep", "batch.runner", "batch.points"),
     "sweep_result": "batch.sweep_result", "montecarlo": "batch.montecarlo",
     "passage_sweep": "batch.passage_sweep", "passage_sweep_bridge": "batch.passage_bridge",
+    # io/: result files (maglevsim.io itself is the package, offering io.steady's names)
+    "io_rough": "io.rough", "passage_io": "io.passage", "modal_io": "io.modal",
 }
 
 #: old module path -> new module path(s)

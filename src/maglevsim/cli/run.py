@@ -688,7 +688,7 @@ def _print_passage(res, label: str) -> None:
 
 def _write_passage(res, out: Path) -> None:
     """``summary.json``, ``peaks.csv``, ``histories.csv`` and ``passage.nc`` into ``out``."""
-    from ..passage_io import passage_histories_csv, peaks_csv, save_passage
+    from ..io.passage import passage_histories_csv, peaks_csv, save_passage
 
     write_texts(out, (("summary.json", json.dumps({"summary": res.summary(),
                                                    "units": res.peaks()}, indent=2) + "\n"),

@@ -348,7 +348,7 @@ def case_from_dict(d: dict, *, base_dir: str | os.PathLike | None = None,
         case file's directory; default: the working directory).
     modal_arrays : dict, optional
         The user modal data of ``guideway.modal_data`` as a result file stores them
-        (:mod:`maglevsim.modal_io`): used instead of reading the file.
+        (:mod:`maglevsim.io.modal`): used instead of reading the file.
 
     Returns
     -------

@@ -155,7 +155,7 @@ def modal_from_values(values: dict[str, Any], base: Any, *, where: str = "guidew
     written : dict, optional
         The table as written (an error shows the value written there).
     arrays : dict, optional
-        The data as stored in a result file (:mod:`maglevsim.modal_io`: ``x``, ``shapes``
+        The data as stored in a result file (:mod:`maglevsim.io.modal`: ``x``, ``shapes``
         normalised, ``frequencies``, ``damping``): the guideway is rebuilt from them, bit for
         bit, and the file is not read.
 

@@ -30,7 +30,7 @@ evaluation to 1e-12). Constant-speed steps not aligned with the unit are still r
 (``source``, ``source_sha256``) and the normalisation it was read with: a case file written by
 :func:`maglevsim.config.case_to_toml` names the file and its digest
 (:mod:`maglevsim.config.modal`), a result file also stores the data
-(:mod:`maglevsim.modal_io`).
+(:mod:`maglevsim.io.modal`).
 
 **Normalisation (stated and checked).** The kernel needs ``(1/L) integral_unit phi_n^2 dx = 1``
 (L: the span length; Eq. 20) with a uniform m. ``normalisation`` says what the data are:

@@ -15,7 +15,9 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from .io import (
+from ..runs import schema
+from ..runs.rough import RoughResult
+from .steady import (
     ResultFileError,
     _check_attr,
     _check_size,
@@ -25,8 +27,6 @@ from .io import (
     _encode,
     _var,
 )
-from .runs import schema
-from .runs.rough import RoughResult
 
 __all__ = ["rough_to_xarray", "rough_from_xarray", "check_rough_dataset"]
 
@@ -67,7 +67,7 @@ def check_rough_dataset(ds: xr.Dataset, case) -> None:
 
 def rough_from_xarray(ds: xr.Dataset) -> RoughResult:
     """Rebuild a :class:`RoughResult` from :func:`rough_to_xarray`'s dataset."""
-    from .io import _dataset
+    from .steady import _dataset
 
     ds, case = _dataset("RoughResult", ds)
     stats = _decode(schema.ROUGH_STATISTICS, ds)

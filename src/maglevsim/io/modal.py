@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from .model.modal_data import ModalGuideway
+from ..model.modal_data import ModalGuideway
 
 __all__ = ["modal_variables", "modal_arrays", "VARIABLES"]
 
@@ -62,7 +62,7 @@ def modal_arrays(ds) -> dict[str, np.ndarray] | None:
     (:func:`maglevsim.model.modal_data.rebuild_modal_guideway`)."""
     if not any(name in ds.variables for name in VARIABLES):
         return None
-    from .errors import MISSING, ParameterError
+    from ..errors import MISSING, ParameterError
 
     out = {}
     for name, (key, dims, _, _) in VARIABLES.items():

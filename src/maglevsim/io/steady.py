@@ -61,14 +61,14 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from ._version import __version__
-from .batch.sweep import SweepResult
-from .config.case import case_from_dict, case_to_toml
-from .errors import MISSING, ParameterError, Shown
-from .files import atomic_write
-from .modal_io import modal_arrays, modal_variables
-from .runs import schema
-from .runs.result import Result, SolverInfo, run_message
+from .._version import __version__
+from ..batch.sweep import SweepResult
+from ..config.case import case_from_dict, case_to_toml
+from ..errors import MISSING, ParameterError, Shown
+from ..files import atomic_write
+from ..runs import schema
+from ..runs.result import Result, SolverInfo, run_message
+from .modal import modal_arrays, modal_variables
 
 __all__ = ["save", "load", "write_netcdf", "to_xarray", "from_xarray", "result_to_xarray",
            "ems_to_xarray", "save_ems", "load_ems",
@@ -302,8 +302,8 @@ def check_dataset(ds: xr.Dataset, case) -> None:
         Naming the attribute, variable or dimension and what was expected.
     """
     kind = ds.attrs.get("maglevsim_kind")
-    if kind == "RoughResult":  # a rough-guideway run (maglevsim.io_rough)
-        from .io_rough import check_rough_dataset
+    if kind == "RoughResult":  # a rough-guideway run (maglevsim.io.rough)
+        from .rough import check_rough_dataset
 
         return check_rough_dataset(ds, case)
     tables = ((schema.RESULT_FIELDS, schema.SOLVER_FIELDS) if kind == "Result"
@@ -394,7 +394,7 @@ def _decode_stability(ds: xr.Dataset):
     """The stability of a result file (``None`` if it has none: written before it existed)."""
     if "stability_verdict" not in ds.attrs:
         return None
-    from .stability.periodic import PeriodicStability
+    from ..stability.periodic import PeriodicStability
 
     for f in schema.STABILITY_FIELDS:
         _check_attr(f, ds.attrs)
@@ -451,7 +451,7 @@ def to_xarray(obj: Result | SweepResult) -> xr.Dataset:
     if isinstance(obj, SweepResult):
         return sweep_to_xarray(obj)
     if type(obj).__name__ == "RoughResult":  # maglevsim.runs.rough (imported only if used)
-        from .io_rough import rough_to_xarray
+        from .rough import rough_to_xarray
 
         return rough_to_xarray(obj)  # type: ignore[arg-type]
     raise ParameterError("obj", type(obj).__name__, "a maglevsim Result or SweepResult")
@@ -465,7 +465,7 @@ def from_xarray(ds: xr.Dataset) -> Result | SweepResult:
     if kind == "SweepResult":
         return sweep_from_xarray(ds)
     if kind == "RoughResult":
-        from .io_rough import rough_from_xarray
+        from .rough import rough_from_xarray
 
         return rough_from_xarray(ds)  # type: ignore[return-value]
     raise ParameterError("maglevsim_kind", kind,
@@ -564,7 +564,7 @@ def bridge_to_xarray(bridge) -> xr.Dataset:
     ``<q>_static_min``, ``<q>_daf``; per support ``reactions_max``, ``reactions_min``,
     ``reactions_static_max``, ``reactions_daf``. Signs: :mod:`maglevsim.bridge.beam`.
     """
-    from .bridge import HISTORIES
+    from ..bridge import HISTORIES
 
     h = bridge.history
     coords = {"x": _var(("x",), bridge.x, "m", "position along the unit"),
@@ -638,7 +638,7 @@ def load_ems(path: str | os.PathLike):
     ResultFileError
         For a file that is not an EMS result of this format (naming the file and what).
     """
-    from .runs.ems_result import EmsResult
+    from ..runs.ems_result import EmsResult
 
     p = Path(path)
     ds, why = _read_quietly(p)
@@ -671,8 +671,8 @@ def load_ems(path: str | os.PathLike):
 # --------------------------------------------------------- bridge quantities of a passage
 def save_passage_bridge(bridge, path: str | os.PathLike, *, histories: bool = False) -> Path:
     """Write a :class:`maglevsim.bridge.PassageBridge` to the netCDF file ``path``
-    (atomically; layout: :func:`maglevsim.passage_io.passage_bridge_to_xarray`)."""
-    from .passage_io import passage_bridge_to_xarray
+    (atomically; layout: :func:`maglevsim.io.passage.passage_bridge_to_xarray`)."""
+    from .passage import passage_bridge_to_xarray
 
     return write_netcdf(passage_bridge_to_xarray(bridge, histories=histories), path)
 

@@ -26,8 +26,8 @@ def passage_to_xarray(res):
     """The Dataset of a :class:`~maglevsim.runs.passage.PassageResult` (SI units in attributes)."""
     import xarray as xr
 
-    from ._version import __version__
-    from .config.case import case_to_toml
+    from .._version import __version__
+    from ..config.case import case_to_toml
 
     n_obs = max(u.obs_xi.size for u in res.units)
     nu = len(res.units)
@@ -99,7 +99,7 @@ def passage_to_xarray(res):
 
 def save_passage(res, path: str | os.PathLike) -> Path:
     """Write :func:`passage_to_xarray` of ``res`` to the netCDF file ``path`` (atomic)."""
-    from .io import write_netcdf
+    from .steady import write_netcdf
 
     return write_netcdf(passage_to_xarray(res), path)
 
@@ -165,10 +165,10 @@ def passage_bridge_to_xarray(bridge, *, histories: bool = False):
     """
     import xarray as xr
 
-    from ._version import __version__
-    from .bridge import HISTORIES
-    from .bridge.beam import QUANTITIES
-    from .io import FORMAT, _common_attrs
+    from .._version import __version__
+    from ..bridge import HISTORIES
+    from ..bridge.beam import QUANTITIES
+    from .steady import FORMAT, _common_attrs
 
     def var(dims, data, units, long_name):
         return xr.Variable(dims, np.asarray(data), {"units": units, "long_name": long_name})
