@@ -7,11 +7,29 @@ other kinds' layouts. The names of :mod:`.steady` are offered here (``maglevsim.
 
 from __future__ import annotations
 
-from .steady import (ENGINE, FORMAT, NONFINITE_OK, ResultFileError, bridge_to_xarray,
-                     check_dataset, ems_to_xarray, from_xarray, load, load_ems,
-                     load_passage_bridge, result_from_xarray, result_to_xarray, save, save_bridge,
-                     save_ems, save_passage_bridge, sweep_from_xarray, sweep_to_xarray, to_xarray,
-                     write_netcdf)
+from .steady import (
+                     ENGINE,
+                     FORMAT,
+                     NONFINITE_OK,
+                     ResultFileError,
+                     bridge_to_xarray,
+                     check_dataset,
+                     ems_to_xarray,
+                     from_xarray,
+                     load,
+                     load_ems,
+                     load_passage_bridge,
+                     result_from_xarray,
+                     result_to_xarray,
+                     save,
+                     save_bridge,
+                     save_ems,
+                     save_passage_bridge,
+                     sweep_from_xarray,
+                     sweep_to_xarray,
+                     to_xarray,
+                     write_netcdf,
+)
 
 __all__ = ["FORMAT", "ENGINE", "NONFINITE_OK", "ResultFileError", "check_dataset",
            "result_to_xarray", "result_from_xarray", "sweep_to_xarray",
