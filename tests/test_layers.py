@@ -32,10 +32,6 @@ TOP = {"maglevsim.errors": "base", "maglevsim.files": "base", "maglevsim._compat
 #: flat modules not yet in their folder -> the layer they belong to (LAYOUT.md)
 FLAT = {
     "study": "study", "study_data": "study", "study_rough": "study", "stability_map": "study",
-    "reproduce": "paper", "claims": "paper", "verdicts": "paper", "variants": "paper",
-    "paper_numbers": "paper", "report": "paper", "report_data": "paper",
-    "rough_output": "cli", "ems_rough_output": "cli", "passage_bridge_output": "cli",
-    "passage_sweep_output": "cli",
 }
 #: imports that still point up, as "importer -> imported" (each one is a known debt; remove
 #: its line when it is fixed: the test checks that every listed one still exists)
@@ -44,8 +40,8 @@ KNOWN_UP: set[str] = {
     "maglevsim.batch.passage_sweep -> maglevsim.io",
     "maglevsim.batch.passage_sweep -> maglevsim.study_data",
     # plotting computes or reads the paper and the study (a cut: the caller passes arrays)
-    "maglevsim.plotting.paper -> maglevsim.paper_numbers",
-    "maglevsim.plotting.paper -> maglevsim.reproduce",
+    "maglevsim.plotting.paper -> maglevsim.paper.numbers",
+    "maglevsim.plotting.paper -> maglevsim.paper.reproduce",
     "maglevsim.plotting.rough -> maglevsim.runs.frequency",
     "maglevsim.plotting.study -> maglevsim.study",
 }

@@ -184,6 +184,8 @@ def test_command_modules_share_only_common():
         tree = ast.parse(path.read_text(encoding="utf-8"))
         for node in ast.walk(tree):
             if isinstance(node, ast.ImportFrom) and node.level == 1:
-                assert node.module == "common", f"{path.name} imports .{node.module}"
+                # the commands share common and the per-kind writers of cli/output only
+                assert node.module == "common" or (node.module or "").startswith("output."), \
+                    f"{path.name} imports .{node.module}"
             if isinstance(node, ast.ImportFrom) and node.level == 2 and node.module:
                 assert not node.module.startswith("cli"), path.name

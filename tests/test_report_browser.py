@@ -9,8 +9,8 @@ import shutil
 
 import pytest
 
-from maglevsim.report import draw_figures, write_report
-from maglevsim.reproduce import StudySettings, check_claims, run_study
+from maglevsim.paper.report import draw_figures, write_report
+from maglevsim.paper.reproduce import StudySettings, check_claims, run_study
 
 pytestmark = pytest.mark.browser
 

@@ -2,7 +2,7 @@
 
 Each verdict is checked twice: the rule applied to the claim's own numbers gives the verdict
 (``verdicts.judge``), and the numbers are recomputed here from the study's arrays, by code
-that does not go through :mod:`maglevsim.claims`.
+that does not go through :mod:`maglevsim.paper.claims`.
 """
 
 import re
@@ -12,10 +12,10 @@ import pytest
 from click.testing import CliRunner
 
 import maglevsim as ms
-from maglevsim import verdicts
 from maglevsim.cli import cli
-from maglevsim.report import draw_figures, write_report
-from maglevsim.reproduce import FIGURES, StudySettings, check_claims, run_study
+from maglevsim.paper import verdicts
+from maglevsim.paper.report import draw_figures, write_report
+from maglevsim.paper.reproduce import FIGURES, StudySettings, check_claims, run_study
 
 SMALL = StudySettings(speed_ratios=(0.2, 0.4, 0.6), fig5_speeds=(40.0, 100.0),
                       fig9_speeds=(100.0,), n_modes=3, psd_record=2.0)
@@ -120,8 +120,8 @@ def test_variants_table_rows(study):
 
 
 def test_psd_lines_do_not_depend_on_record_length(study):
-    from maglevsim.claims import line_powers
-    from maglevsim.reproduce import _spectrum
+    from maglevsim.paper.claims import line_powers
+    from maglevsim.paper.reproduce import _spectrum
 
     res = study.fig6[2]
     f0 = res.speed / res.case.guideway.span_length
@@ -172,7 +172,7 @@ def test_study_netcdf(study, tmp_path):
     import xarray as xr
 
     from maglevsim.io import write_netcdf
-    from maglevsim.report_data import study_dataset
+    from maglevsim.paper.tables import study_dataset
 
     path = write_netcdf(study_dataset(study), tmp_path / "study.nc")
     with xr.open_dataset(path, engine="h5netcdf") as ds:
@@ -218,7 +218,7 @@ def test_paper_sweeps_are_the_shipped_study_files(reading):
     ``maglevsim study`` runs): their grids, with the preset, the reading and the modes set,
     are the cases the figures were built from before (the preset functions')."""
     from maglevsim.model import presets
-    from maglevsim.reproduce import paper_sweeps
+    from maglevsim.paper.reproduce import paper_sweeps
 
     fig3 = paper_sweeps("fig3", "cai-chen-corrected", reading, {"speed_ratio": (0.1, 0.5)},
                         {"guideway.n_modes": (3, 6)})

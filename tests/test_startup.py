@@ -164,7 +164,7 @@ def test_ctrl_c_while_importing_is_one_line_and_exit_130(module, argv):
 
 
 def test_cli_figure_names_are_the_library_s():
-    from maglevsim import reproduce
     from maglevsim.cli import reproduce as cli_reproduce
+    from maglevsim.paper import reproduce
 
     assert cli_reproduce.FIGURES == reproduce.FIGURES

@@ -157,7 +157,7 @@ def test_checkpoint_resume_and_netcdf_round_trip(tmp_path, tiny):
 
 
 def test_fig3_study_matches_reproduce():
-    from maglevsim import reproduce
+    from maglevsim.paper import reproduce
 
     ratios = (0.3, 0.6)
     s = study.load_study(study.shipped("fig3")).with_axis("speed_ratio", list(ratios))

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 import maglevsim as ms
-from maglevsim import verdicts
 from maglevsim.config.case import apply_overrides, case_from_dict
 from maglevsim.errors import ParameterError
+from maglevsim.paper import verdicts
 
 
 @pytest.mark.parametrize("numbers,expected", [
@@ -111,7 +111,7 @@ def test_free_vibration_continuation_matches_the_integration():
     # the continuation q_n = exp(-zeta w tau) (A cos w_d tau + B sin w_d tau) fitted to the
     # last two recorded samples, run backwards, reproduces the RK4 free vibration recorded
     # before them (the unit is released: no load) to 1e-6 of the peak
-    from maglevsim.reproduce import deflection_history
+    from maglevsim.paper.reproduce import deflection_history
 
     res = ms.simulate(ms.presets.cai_chen(n_modes=3, n_magnets=2), speed=100.0)
     t, w = deflection_history(res)
@@ -135,7 +135,7 @@ def test_free_vibration_continuation_matches_the_integration():
 
 
 def test_k21_factor_two_is_statically_unstable():
-    from maglevsim.variants import k21_factor2_stiffness
+    from maglevsim.paper.variants import k21_factor2_stiffness
 
     k, smallest = k21_factor2_stiffness()
     t = ms.presets.TABLE1

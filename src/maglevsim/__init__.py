@@ -38,7 +38,7 @@ _NAMES = {
 #: submodules that are attributes too (``ms.solver``, ``ms.io``, ...): imported on first use
 _SUBMODULES = frozenset({
     "budget", "cli", "comfort", "config", "errors", "files", "io", "model",
-    "plotting", "report", "reproduce", "solver", "runs", "stability", "bridge"})
+    "plotting", "paper", "solver", "runs", "stability", "bridge"})
 
 #: names that are both a function and a submodule: the attribute is always the function
 _SHADOWED = frozenset({"simulate", "sweep"})

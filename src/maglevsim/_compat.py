@@ -51,6 +51,14 @@ _PATHS: dict[str, str | tuple[str, ...]] = {
     "passage_sweep": "batch.passage_sweep", "passage_sweep_bridge": "batch.passage_bridge",
     # io/: result files (maglevsim.io itself is the package, offering io.steady's names)
     "io_rough": "io.rough", "passage_io": "io.passage", "modal_io": "io.modal",
+    # paper/: Cai & Chen reproduced
+    "reproduce": "paper.reproduce", "claims": "paper.claims", "verdicts": "paper.verdicts",
+    "variants": "paper.variants", "paper_numbers": "paper.numbers", "report": "paper.report",
+    "report_data": "paper.tables",
+    # cli/output/: the per-kind writers of the command line
+    "rough_output": "cli.output.rough", "ems_rough_output": "cli.output.ems_rough",
+    "passage_bridge_output": "cli.output.passage_bridge",
+    "passage_sweep_output": "cli.output.passage_sweep",
 }
 
 #: old module path -> new module path(s)

@@ -11,7 +11,7 @@ from .common import compile_notice, prepare_out
 
 __all__ = ["reproduce_command"]
 
-#: the figures (= :data:`maglevsim.reproduce.FIGURES`, a test checks; not imported from there:
+#: the figures (= :data:`maglevsim.paper.reproduce.FIGURES`, a test checks; not imported from there:
 #: that module imports the solver, and ``--help`` should not)
 FIGURES = ("fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9")
 
@@ -48,8 +48,8 @@ def reproduce_command(out: Path, figures: str | None, presets_: tuple[str, ...],
     """
     import numpy as np
 
-    from ..report import reproduce
-    from ..reproduce import StudySettings
+    from ..paper.report import reproduce
+    from ..paper.reproduce import StudySettings
 
     names = _figures(figures)
     if points < 2:

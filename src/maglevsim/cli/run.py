@@ -351,7 +351,7 @@ def run_command(case_file: Path | None, preset: str | None, n_cars: int | None,
         raise ParameterError("--criterion", str(opts.criterion), "a criterion only for a rough run "
                              "(a case with an [irregularity] table)")
     if case.irregularity is not None:  # a rough guideway: a fixed-length run
-        from ..rough_output import run_rough
+        from .output.rough import run_rough
 
         compile_notice()
         try:
@@ -471,7 +471,7 @@ def passage_command(case_file: Path | None, given: dict[str, Any], *, speed: flo
     """Run and report a single passage (``run --passage``); ``vehicle``: ``--vehicle NAME``,
     a library vehicle instead of the case's (a rigid contact: :mod:`maglevsim.runs.contact`);
     ``bridge``: the ``--bridge`` options, its bridge quantities
-    (:mod:`maglevsim.passage_bridge_output`)."""
+    (:mod:`maglevsim.cli.output.passage_bridge`)."""
     names = option_names(given)
     if case_file is None:
         raise ParameterError("--passage", "given", "a case file CASE.toml with a [passage] "
@@ -524,7 +524,7 @@ def passage_command(case_file: Path | None, given: dict[str, Any], *, speed: flo
                                                      overrides.get("n_cars"),
                                                      overrides.get("n_magnets"))
     if bridge is not None:  # --bridge: the checks files read before the run
-        from .. import passage_bridge_output as pbc
+        from .output import passage_bridge as pbc
 
         bridge_checks = pbc.load_checks_option(bridge.checks)
         pbc.check_viaduct(viaduct)
@@ -617,7 +617,7 @@ def _run_ems(case, label: str, case_file: Path | None, *, hover: bool, speed: fl
             raise ParameterError("irregularity", "an [irregularity] table", "none with "
                                  "--hover (hovering over a rough guideway: not yet; an EMS "
                                  "case runs over its irregularity at speed)")
-        from ..ems_rough_output import run_ems_rough
+        from .output.ems_rough import run_ems_rough
 
         run_ems_rough(case, label, speed=speed, speed_ratio=speed_ratio, dt=dt, opts=opts,
                       as_json=as_json, out=out)

@@ -214,7 +214,7 @@ def sweep_command(case_file: Path | None, preset: str | None, n_cars: int | None
                              "figures of single passages; for the steady state over identical "
                              "units: maglevsim run --bridge at one speed)")
     if passages:  # single passages (passage_sweep_output.py)
-        from ..passage_sweep_output import passage_sweep_command
+        from .output.passage_sweep import passage_sweep_command
 
         passage_sweep_command(case_file, given,  # type: ignore[arg-type]
                               values=None if speed_range is None else values,

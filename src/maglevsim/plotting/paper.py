@@ -1,8 +1,8 @@
-"""The paper's figures (Cai & Chen Figs. 3-9) from a :class:`maglevsim.reproduce.Study`.
+"""The paper's figures (Cai & Chen Figs. 3-9) from a :class:`maglevsim.paper.reproduce.Study`.
 
 Each ``fig*`` function draws into the axes it is given (or makes them) and returns them.
 Labels use mathtext; overlapping curves differ in line style and marker as well as colour;
-the paper's own numbers (:data:`maglevsim.paper_numbers.ANCHORS`) are drawn as black
+the paper's own numbers (:data:`maglevsim.paper.numbers.ANCHORS`) are drawn as black
 markers. Spectra (Figs. 8-9) are drawn as the mean square of each harmonic line (PSD x
 resolution, g^2), which does not depend on the record length, over at most 10 decades.
 :data:`RC` holds the settings a journal wants (TrueType fonts in PDF and PS, no Type 3).
@@ -47,7 +47,7 @@ def _reading(study) -> str:
 
 
 def _anchors(ax, figure: str) -> None:
-    from ..paper_numbers import ANCHORS
+    from ..paper.numbers import ANCHORS
 
     first = True
     for a in ANCHORS:
@@ -98,7 +98,7 @@ def fig3(study, axes=None):
 
 
 def fig3_readings(study, axes=None):
-    """The coupled single-span Y_g of every reading of the paper (:mod:`maglevsim.variants`)
+    """The coupled single-span Y_g of every reading of the paper (:mod:`maglevsim.paper.variants`)
     against v/v_c, with the paper's peaks; below, the staggered scheme's relative difference
     from the coupled reference."""
     if axes is None:
@@ -126,7 +126,7 @@ def fig3_readings(study, axes=None):
 
 
 def _deflections(results: dict, label: str, ax):
-    from ..reproduce import deflection_history
+    from ..paper.reproduce import deflection_history
 
     for k, (key, res) in enumerate(results.items()):
         t, w = deflection_history(res)

@@ -28,7 +28,7 @@ class Anchor:
     x, y : float or None
         The point on our figure's axes (``None``: a statement without a number).
     claim : str
-        Key of the :class:`maglevsim.claims.Claim` that judges it.
+        Key of the :class:`maglevsim.paper.claims.Claim` that judges it.
     """
 
     figure: str

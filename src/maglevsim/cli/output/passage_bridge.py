@@ -2,7 +2,7 @@
 
 Called from the passage path of :mod:`maglevsim.cli.run` (imported inside the command: the
 CLI's command modules import only ``cli/common.py`` at the top, as for
-:mod:`maglevsim.rough_output`); no physics here; the library,
+:mod:`maglevsim.cli.output.rough`); no physics here; the library,
 :func:`maglevsim.bridge.passage_quantities`, is imported inside the functions (start-up).
 Prints the per-unit DAF / peak / margin tables and the governing values; ``--out DIR``
 writes ``bridge.nc`` (:func:`maglevsim.io.save_passage_bridge`), ``bridge_summary.json``,
@@ -20,8 +20,8 @@ from typing import Any
 
 import click
 
-from .cli.common import fmt, import_plotting, write_figures, write_netcdf, write_texts
-from .errors import ParameterError
+from ...errors import ParameterError
+from ..common import fmt, import_plotting, write_figures, write_netcdf, write_texts
 
 __all__ = ["load_checks_option", "check_viaduct", "passage_bridge", "write_outputs", "print_tables",
            "json_safe", "TABLES"]
@@ -34,7 +34,7 @@ TABLES = {"bridge_peaks.csv": "peaks", "bridge_envelope.csv": "envelope",
 def load_checks_option(checks: tuple[str, ...]) -> list:
     """The ``--checks`` rows (default: every shipped checks file), read before the run so a
     bad file is one error line without a run."""
-    from .bridge.checks import list_checks, load_checks
+    from ...bridge.checks import list_checks, load_checks
 
     try:
         return load_checks(list(checks) if checks else list_checks())
@@ -45,7 +45,7 @@ def load_checks_option(checks: tuple[str, ...]) -> list:
 def check_viaduct(viaduct) -> None:
     """Before the run: the units ``--bridge`` can evaluate (built-in modes), one error line
     naming ``--bridge`` otherwise."""
-    from .bridge.passage import check_built_in
+    from ...bridge.passage import check_built_in
 
     try:
         check_built_in(viaduct.units)
@@ -55,7 +55,7 @@ def check_viaduct(viaduct) -> None:
 
 def passage_bridge(res, *, static_correction: bool, checks: list):
     """:func:`maglevsim.bridge.passage_quantities` of the passage ``res``."""
-    from .bridge import passage_quantities
+    from ...bridge import passage_quantities
 
     return passage_quantities(res, static_correction=static_correction, checks=checks)
 
@@ -68,7 +68,7 @@ def json_safe(doc: dict) -> dict:
 
 def write_outputs(pb, out: Path, *, plots: bool) -> list[Path]:
     """Write the netCDF file, the summary, the CSV tables and (if ``plots``) the plots."""
-    from .io import save_passage_bridge
+    from ...io import save_passage_bridge
 
     texts: list[tuple[str, str]] = [
         ("bridge_summary.json", json.dumps(json_safe(pb.summary()), indent=2) + "\n")]

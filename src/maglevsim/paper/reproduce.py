@@ -1,16 +1,17 @@
 """The paper's studies (Cai & Chen, Figs. 3-9), computed by maglevsim, and its claims checked.
 
 This module computes data only (no plotting, no files): :func:`run_study` returns a
-:class:`Study` for one preset; :func:`check_claims` (:mod:`maglevsim.claims`) turns it into a
+:class:`Study` for one preset; :func:`check_claims` (:mod:`maglevsim.paper.claims`) turns it into a
 table of the paper's claims, each with our numbers, a verdict from a stated rule
-(:mod:`maglevsim.verdicts`) and a sentence. :mod:`maglevsim.report` draws the figures and
+(:mod:`maglevsim.paper.verdicts`) and a sentence. :mod:`maglevsim.paper.report` draws the figures
+and
 writes the report.
 
 Beyond the figures a study holds the counter-experiments its explanations need: Figs. 6-8
 with the intercar stiffness k_v = 0 (:attr:`Study.fig6_no_kv`), Figs. 6-9 under the other
 reading of Table 1 (:attr:`Study.readings`), the units from rest to the steady state
 (:attr:`Study.spans_from_rest`) and the readings of Fig. 3 (:attr:`Study.fig3_variants`,
-:mod:`maglevsim.variants`).
+:mod:`maglevsim.paper.variants`).
 
 Numerical settings (recorded in the study): 10 modes per unit, automatic dt, steady-state
 tolerance 1e-4, every point at steady state (Anderson-accelerated unit-to-unit iteration).
@@ -24,13 +25,14 @@ from typing import Any
 
 import numpy as np
 
-from . import comfort, variants
-from .batch.sweep import SweepResult, sweep
+from .. import comfort
+from ..batch.sweep import SweepResult, sweep
+from ..errors import check_choice
+from ..model import presets
+from ..runs.result import Result
+from ..runs.steady import simulate
+from . import variants
 from .claims import Claim, check_claims  # the claims' entry point stays here
-from .errors import check_choice
-from .model import presets
-from .runs.result import Result
-from .runs.steady import simulate
 
 __all__ = ["StudySettings", "Study", "run_study", "paper_sweeps", "check_claims", "FIGURES",
            "Claim", "periodic_record", "deflection_history", "READING_FIGURES"]
@@ -63,7 +65,7 @@ class StudySettings:
     figures : tuple of str
         The figures to compute.
     variants : bool
-        Compute the readings of Fig. 3 at every speed ratio (:mod:`maglevsim.variants`).
+        Compute the readings of Fig. 3 at every speed ratio (:mod:`maglevsim.paper.variants`).
     readings : bool
         Compute Figs. 6-9 under the other reading of Table 1 too.
     from_rest : bool
@@ -196,7 +198,7 @@ def paper_sweeps(name: str, preset: str, table1: str, speeds: dict[str, tuple],
     ``guideway.n_modes``). Returns ``{(other axis value, coupling): (case, {speed axis:
     values})}`` in grid order: each entry one :func:`maglevsim.sweep` of the figure.
     """
-    from . import study as studies  # study files: config (pydantic) only for reproduce
+    from .. import study as studies  # study files: config (pydantic) only for reproduce
 
     st = studies.load_study(studies.shipped(name))
     base: dict[str, Any] = dict(st.base, preset=preset)

@@ -17,8 +17,8 @@ from pathlib import Path
 
 import click
 
-from .cli.common import fmt, import_plotting, write_figures, write_netcdf, write_texts
-from .errors import ParameterError
+from ...errors import ParameterError
+from ..common import fmt, import_plotting, write_figures, write_netcdf, write_texts
 
 __all__ = ["run_rough", "ROUGH_PLOTS"]
 
@@ -32,8 +32,8 @@ def _csv(df) -> str:
 
 
 def _single_outputs(res, out: Path, plots: bool, criterion=None) -> None:
-    from .config.case import case_to_toml
-    from .io import save
+    from ...config.case import case_to_toml
+    from ...io import save
 
     write_texts(out, [("summary.json", json.dumps(res.summary(), indent=2) + "\n"),
                  ("case.toml", case_to_toml(res.case)),
@@ -54,7 +54,7 @@ def _print_single(res, label: str) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    from .runs.rough import STATISTICS
+    from ...runs.rough import STATISTICS
 
     s = res.summary()
     band = ("" if s["spectrum"] in ("", "harmonic", "given")
@@ -83,8 +83,8 @@ def _print_mc(mc, label: str) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    from .batch.montecarlo import PERCENTILES
-    from .runs.rough import STATISTICS
+    from ...batch.montecarlo import PERCENTILES
+    from ...runs.rough import STATISTICS
 
     irr = mc.case.irregularity
     title = (f"{label}: Monte Carlo, {mc.samples} samples of master seed {mc.master_seed}, "
@@ -104,11 +104,11 @@ def run_rough(case, label: str, *, speed, speed_ratio, coupling: str, dt, as_jso
               criterion=None) -> None:
     """The rough branch of ``maglevsim run`` (module docstring); ``criterion``: a PSD
     criterion file drawn on the acceleration PSD (checked before the run)."""
-    from .batch.montecarlo import monte_carlo
-    from .runs.rough import simulate_rough
+    from ...batch.montecarlo import monte_carlo
+    from ...runs.rough import simulate_rough
 
     if criterion is not None:
-        from .comfort import load_criterion
+        from ...comfort import load_criterion
 
         crit = load_criterion(criterion)  # a bad file: its one-line error names the file
         if crit.kind != "psd":

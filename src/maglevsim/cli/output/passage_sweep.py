@@ -3,7 +3,7 @@ single passage per constant speed (:func:`maglevsim.batch.passage_sweep.sweep_pa
 
 Called by :func:`maglevsim.cli.sweep.sweep_command` (one branch there, importing this module
 inside the command: the CLI's command modules import only ``cli/common.py`` at the top, as
-for :mod:`maglevsim.rough_output`); the library is imported inside the functions, so that
+for :mod:`maglevsim.cli.output.rough`); the library is imported inside the functions, so that
 ``--help`` starts at once.
 """
 
@@ -17,7 +17,8 @@ from typing import Any
 
 import click
 
-from .cli.common import (
+from ...errors import MISSING, ParameterError
+from ..common import (
     Interrupted,
     compile_notice,
     figure_format,
@@ -31,7 +32,6 @@ from .cli.common import (
     write_netcdf,
     write_texts,
 )
-from .errors import MISSING, ParameterError
 
 __all__ = ["passage_sweep_command"]
 
@@ -72,7 +72,7 @@ def passage_sweep_command(case_file: Path, given: dict[str, Any], *, values,
     if values is None:
         raise ParameterError("--speed", MISSING, "--speed START:STOP:NUM (m/s)")
     case, label = load_cli_case(case_file, None, given, **overrides)
-    from .config.passage import passage_from_dict
+    from ...config.passage import passage_from_dict
 
     doc = tomllib.loads(Path(case_file).read_bytes().decode("utf-8"))
     try:
@@ -91,13 +91,13 @@ def passage_sweep_command(case_file: Path, given: dict[str, Any], *, values,
     fig_path = plot_path if plot_path is not None else out.with_suffix(".png")
     figure_format("--plot", fig_path)
     writable_file("--plot", fig_path)
-    from .batch import passage_sweep as psw  # the solver and numba: here, not for --help
+    from ...batch import passage_sweep as psw  # the solver and numba: here, not for --help
 
     metrics = None
     if bridge:  # as run --passage --bridge: units and checks files refused before any run,
         #          every shipped checks file by default
-        from . import passage_bridge_output as pbc
-        from .batch.passage_bridge import BridgeMetrics
+        from ...batch.passage_bridge import BridgeMetrics
+        from . import passage_bridge as pbc
 
         pbc.check_viaduct(viaduct)
         metrics = BridgeMetrics(static_correction, tuple(pbc.load_checks_option(checks)))

@@ -16,8 +16,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..files import atomic_write
 from .claims import N_HARMONICS, line_powers
-from .files import atomic_write
 
 if TYPE_CHECKING:  # pragma: no cover
     import xarray as xr

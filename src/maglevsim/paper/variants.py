@@ -21,9 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .batch.runner import run_points
-from .model import presets
-from .model.case import Case
+from ..batch.runner import run_points
+from ..model import presets
+from ..model.case import Case
 
 __all__ = ["VariantRow", "variant_cases", "run_variants", "spans_from_rest",
            "k21_factor2_stiffness", "REST_UNITS", "REST_MAX_UNITS", "LOW_RATIO"]

@@ -1,7 +1,7 @@
-"""The paper's claims checked against a :class:`maglevsim.reproduce.Study`.
+"""The paper's claims checked against a :class:`maglevsim.paper.reproduce.Study`.
 
 Each :class:`Claim` carries the numbers its verdict is computed from and the name of the rule
-of :mod:`maglevsim.verdicts` applied to them (``verdicts.judge(claim.rule_name,
+of :mod:`maglevsim.paper.verdicts` applied to them (``verdicts.judge(claim.rule_name,
 claim.numbers) == claim.verdict`` always holds; a test recomputes the numbers from the study).
 A claim the paper argues for a speed range is judged on that range (``scope``); the other
 range is a separate row, marked as outside the paper's argument. An explanation the paper
@@ -17,12 +17,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import comfort, verdicts
-from .errors import ParameterError
+from .. import comfort
+from ..errors import ParameterError
+from . import verdicts
 from .variants import REST_MAX_UNITS
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .batch.sweep_result import SweepResult
+    from ..batch.sweep_result import SweepResult
     from .reproduce import Study
 
 __all__ = ["Claim", "check_claims", "criterion", "line_powers", "deflection_duration",
@@ -50,11 +51,11 @@ class Claim:
     ----------
     claim, ours, verdict, explanation : str
         The claim (the paper's words, shortened), our numbers in words, the verdict
-        (:data:`maglevsim.verdicts.VERDICTS`) and one or two sentences.
+        (:data:`maglevsim.paper.verdicts.VERDICTS`) and one or two sentences.
     rule : str
         The rule in words, tolerances filled in.
     rule_name : str
-        Key of :data:`maglevsim.verdicts.RULES`.
+        Key of :data:`maglevsim.paper.verdicts.RULES`.
     numbers : dict
         The keywords of the rule: ``verdicts.judge(rule_name, numbers) == verdict``.
     key : str

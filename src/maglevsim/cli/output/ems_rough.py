@@ -16,7 +16,7 @@ from pathlib import Path
 
 import click
 
-from .cli.common import compile_notice, fmt, prepare_out, write_netcdf, write_texts
+from ..common import compile_notice, fmt, prepare_out, write_netcdf, write_texts
 
 __all__ = ["run_ems_rough"]
 
@@ -25,8 +25,8 @@ def run_ems_rough(case, label: str, *, speed: float | None, speed_ratio: float |
                   dt: float | None, opts, as_json: bool, out: Path | None) -> None:
     """Run and print / write (module docstring); ``opts`` the ``[ems]`` run keys
     (:class:`maglevsim.runs.ems.EmsRun`)."""
-    from .errors import ParameterError
-    from .runs.ems_rough import rough_transit
+    from ...errors import ParameterError
+    from ...runs.ems_rough import rough_transit
 
     if speed is None and speed_ratio is None:
         raise ParameterError("--speed", None, "a speed (--speed or --speed-ratio) for an EMS "
@@ -49,8 +49,8 @@ def run_ems_rough(case, label: str, *, speed: float | None, speed_ratio: float |
 
 
 def _write(rough, summary: dict, out: Path) -> None:
-    from .config.case import case_to_toml
-    from .io import save_ems
+    from ...config.case import case_to_toml
+    from ...io import save_ems
 
     files = (("summary.json", json.dumps(summary, indent=2) + "\n"),
              ("case.toml", case_to_toml(rough.result.case)))

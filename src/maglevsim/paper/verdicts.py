@@ -1,7 +1,7 @@
 """Verdicts on the paper's claims from stated rules on the numbers (no prose decides).
 
-Every claim of :func:`maglevsim.reproduce.check_claims` names one rule of :data:`RULES` and
-the numbers it is applied to (:attr:`maglevsim.reproduce.Claim.numbers`); :func:`judge` gives
+Every claim of :func:`maglevsim.paper.reproduce.check_claims` names one rule of :data:`RULES` and
+the numbers it is applied to (:attr:`maglevsim.paper.reproduce.Claim.numbers`); :func:`judge` gives
 the verdict, so a test can recompute every verdict from the report's own numbers.
 
 The tolerances are stated with each rule and are judgements where the paper gives no number:

@@ -22,11 +22,11 @@ from pathlib import Path
 
 import numpy as np
 
+from .._version import __version__
+from ..files import atomic_write
+from ..model import plausibility
 from . import verdicts
-from ._version import __version__
 from .claims import ARGUED, OUTSIDE, STAGGERED_TOL, Claim, check_claims, criterion
-from .files import atomic_write
-from .model import plausibility
 from .reproduce import READING_FIGURES, Study, StudySettings, run_study
 
 __all__ = ["reproduce", "write_report", "draw_figures", "render_html", "PRESET_TITLES",
@@ -72,7 +72,7 @@ CAPTIONS = {
 def _save(fig, path_stem: Path) -> list[Path]:
     import matplotlib.pyplot as plt
 
-    from .plotting.paper import RC
+    from ..plotting.paper import RC
 
     out = []
     with plt.rc_context(RC):
@@ -88,8 +88,8 @@ def draw_figures(study: Study, out_dir: Path, suffix: str = "") -> dict[str, Pat
     -> PNG path. ``suffix`` is added to the file names (``"-per-magnet"``)."""
     import matplotlib.pyplot as plt
 
-    from .plotting import paper
-    from .report_data import write_csvs
+    from ..plotting import paper
+    from .tables import write_csvs
 
     out_dir.mkdir(parents=True, exist_ok=True)
     crit, _ = criterion()
@@ -124,7 +124,7 @@ def draw_figures(study: Study, out_dir: Path, suffix: str = "") -> dict[str, Pat
 
 # ------------------------------------------------------------------------------ provenance
 def _commit() -> str:
-    here = Path(__file__).resolve().parent
+    here = Path(__file__).resolve().parents[1]  # the package: its files decide "dirty"
     try:
         r = subprocess.run(["git", "-C", str(here), "rev-parse", "--short=12", "HEAD"],
                            capture_output=True, text=True, timeout=5, check=False)
@@ -185,8 +185,8 @@ def _md_table(header: tuple[str, ...], rows: Sequence[tuple[str, ...]]) -> str:
 
 def _rules() -> list[str]:
     return [
-        "Every verdict is computed by a rule of `maglevsim.verdicts` from the numbers in its "
-        "row (`maglevsim.claims`); no verdict is written by hand. The tolerances:",
+        "Every verdict is computed by a rule of `maglevsim.paper.verdicts` from the numbers in its "
+        "row (`maglevsim.paper.claims`); no verdict is written by hand. The tolerances:",
         "",
         f"- a number the paper prints with one decimal (\"about 1.7 at 0.6\") is matched "
         f"within half a unit of that decimal, {verdicts.PRINTED_DIGIT_TOL:g}, value and "
@@ -293,7 +293,7 @@ def _readings_section(studies: dict[str, Study]) -> list[str]:
 
 
 def _anchors_section(claims: dict[str, list[Claim]]) -> list[str]:
-    from .paper_numbers import ANCHORS
+    from .numbers import ANCHORS
 
     out = ["", "## The paper side by side", "",
            "The paper's own numbers and statements, read from its text, beside ours (the "
@@ -427,14 +427,14 @@ def reproduce(out: str | Path, *, presets_: tuple[str, ...] = ("cai-chen", "cai-
               command: str | None = None) -> Path:
     """Compute every figure for each preset and write figures, data and report into ``out``.
 
-    The readings of Fig. 3 (:mod:`maglevsim.variants`, all of Table 1 as printed) are
+    The readings of Fig. 3 (:mod:`maglevsim.paper.variants`, all of Table 1 as printed) are
     computed once, with the first preset. ``progress(preset, done, total, label)`` is called
     after each simulation. Returns the path of ``report.md``.
     """
     import time
 
-    from .io import write_netcdf
-    from .report_data import study_dataset
+    from ..io import write_netcdf
+    from .tables import study_dataset
 
     t0 = time.perf_counter()
     out = Path(out)
