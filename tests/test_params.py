@@ -185,7 +185,7 @@ def test_command_modules_share_only_common():
         for node in ast.walk(tree):
             if isinstance(node, ast.ImportFrom) and node.level == 1:
                 # the commands share common and the per-kind writers of cli/output only
-                assert node.module == "common" or (node.module or "").startswith("output."), \
+                assert node.module == "common" or (node.module or "").split(".")[0] == "output", \
                     f"{path.name} imports .{node.module}"
             if isinstance(node, ast.ImportFrom) and node.level == 2 and node.module:
                 assert not node.module.startswith("cli"), path.name
