@@ -6,25 +6,15 @@ arrays over speed, the case and the coupling scheme, no live models.
 
 Execution
 ---------
-* serial (default, ``workers=1``): the speeds in order, in this process;
-* ``workers=K``: a :class:`concurrent.futures.ProcessPoolExecutor` of K processes started with
-  the ``spawn`` method (a script that calls :func:`sweep` with ``workers > 1`` must guard its
-  top level with ``if __name__ == "__main__":``). Each point runs the same compiled code on the
-  same data, so the result is bit for bit that of the serial sweep;
-* ``scheduler="dask"``: a running Dask scheduler, given by its ``address`` or a
-  ``dask.distributed.Client`` (no cluster is started implicitly). Needs ``maglevsim[dask]``.
+Serially (``workers=1``, the default), in a process pool of ``workers`` spawned processes (a
+script must then guard its top level with ``if __name__ == "__main__":``) or on a Dask
+scheduler: :mod:`maglevsim.batch.runner`, bit for bit the serial result in every case.
 
 Checkpoints
 -----------
-With ``checkpoint=DIR`` every finished point is written to ``DIR`` as one small JSON file
-(through a temporary file and :func:`os.replace`, so a killed sweep never leaves a truncated
-one), named after a hash of the whole case, the coupling scheme, the speed (and the
-maglevsim version). Running the same sweep again with the same directory reuses the finished
-points and computes only the others; points of other cases can share the directory.
-Each file stores the SHA-256 checksum of its content; a file that is damaged, edited, has
-lost a metric, holds NaN or a list of the wrong length (or has no checksum: an older
-maglevsim) is not trusted: its point is recomputed, with a one-line
-:class:`CheckpointWarning`.
+With ``checkpoint=DIR`` every finished point is written to ``DIR`` as one small JSON file,
+and a rerun with the same directory computes only the points not there
+(:mod:`maglevsim.batch.points` says how files are named, checked and distrusted).
 
 Examples
 --------
