@@ -57,7 +57,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import BudgetExceeded, ParameterError, brief, check_callable, check_numbers
+from ..errors import BudgetExceeded, ParameterError, check_numbers
 
 __all__ = ["passage_metrics", "metric_attrs", "sweep_passage", "PassageSweep", "point_kind",
            "check_budget", "run_study", "save", "load", "viaduct_doc", "viaduct_from_doc",
@@ -438,28 +438,20 @@ def sweep_passage(case, viaduct, speed: Sequence[float] | np.ndarray, *,
     >>> ps.metric("max_deflection_ratio").shape
     (2,)
     """
-    from ..errors import check_choice, check_instance, check_int, check_path
+    from ..errors import check_instance
     from ..model.viaduct import Viaduct
     from ..runs.steady import check_case
     from ..solver import get_scheme
-    from .points import SCHEDULERS, _checkpoint_dir
-    from .runner import _check_main_guard, run_points
+    from .points import _checkpoint_dir
+    from .runner import _check_main_guard, check_batch, run_points
     from .sweep import _check_metrics
 
     check_case(case)
     check_instance("viaduct", viaduct, Viaduct, "a maglevsim.model.viaduct.Viaduct")
     speeds = _speeds(speed)
     get_scheme(coupling)
-    scheduler = check_choice("scheduler", scheduler, SCHEDULERS)
-    workers = check_int("workers", workers, 1, 4096)
-    check_callable("progress", progress, "a function progress(done, total), or None")
-    if checkpoint is not None:
-        check_path("checkpoint", checkpoint, "a directory path (str or path-like), or None")
-    if scheduler == "dask" and workers != 1:
-        raise ParameterError("workers", workers, "1 with scheduler='dask' (the Dask cluster "
-                             "sets the parallelism)")
-    if scheduler == "processes" and address is not None:
-        raise ParameterError("address", brief(address), "None unless scheduler='dask'")
+    workers, scheduler = check_batch(workers=workers, scheduler=scheduler, address=address,
+                                     checkpoint=checkpoint, progress=progress)
     _check_metrics(metrics, workers, scheduler)
     items = [(case, coupling, float(v), viaduct) for v in speeds]
     check_budget(items, workers=workers if scheduler == "processes" else 1)

@@ -27,7 +27,7 @@ from ..runs.result import Result
 from . import points as points
 from .points import _checkpoint_path, _read_checkpoint, _write_checkpoint, point_key
 
-__all__ = ["run_points", "PointKind"]
+__all__ = ["run_points", "PointKind", "check_batch"]
 
 #: the process pool kept between batches (its executor, worker count, thread)
 _POOL: dict[str, Any] = {}
@@ -353,3 +353,31 @@ def run_points(items: list[tuple], *, workers: int = 1,
             for key, p in payloads.items():
                 finish(key, work(p))
     return [found[key] for key in keys]
+
+
+def check_batch(*, workers: Any, scheduler: Any, address: Any, checkpoint: Any,
+                progress: Any) -> tuple[int, str]:
+    """The batch keywords every batch verb takes, checked the same way: ``(workers,
+    scheduler)`` as they will be used.
+
+    Raises
+    ------
+    ParameterError
+        For a scheduler not in :data:`~maglevsim.batch.points.SCHEDULERS`, a worker count out
+        of 1..4096 (or other than 1 on Dask), an ``address`` without Dask, a ``progress`` that
+        is not callable, a ``checkpoint`` that is not a path.
+    """
+    from ..errors import ParameterError, brief, check_callable, check_choice, check_int, check_path
+    from .points import SCHEDULERS
+
+    scheduler = check_choice("scheduler", scheduler, SCHEDULERS)
+    workers = check_int("workers", workers, 1, 4096)
+    check_callable("progress", progress, "a function progress(done, total), or None")
+    if checkpoint is not None:
+        check_path("checkpoint", checkpoint, "a directory path (str or path-like), or None")
+    if scheduler == "dask" and workers != 1:
+        raise ParameterError("workers", workers, "1 with scheduler='dask' (the Dask cluster "
+                             "sets the parallelism)")
+    if scheduler == "processes" and address is not None:
+        raise ParameterError("address", brief(address), "None unless scheduler='dask'")
+    return workers, scheduler

@@ -19,7 +19,7 @@ and a rerun with the same directory computes only the points not there
 Examples
 --------
 >>> import numpy as np, maglevsim as ms
->>> from maglevsim.sweep import sweep
+>>> from maglevsim.batch.sweep import sweep
 >>> case = ms.presets.cai_chen(n_modes=3)
 >>> sw = sweep(case, speed_ratio=[0.3, 0.5], coupling="uncoupled")
 >>> sw.max_deflection_ratio.shape, bool(sw.steady_state.all())
@@ -43,10 +43,7 @@ from ..errors import (
     ParameterError,
     brief,
     check_callable,
-    check_choice,
-    check_int,
     check_numbers,
-    check_path,
 )
 from ..model.case import Case
 from ..runs import schema
@@ -61,7 +58,7 @@ from .points import (
     _checkpoint_dir,
     point_metrics,
 )
-from .runner import PointKind, _check_main_guard, run_points
+from .runner import PointKind, _check_main_guard, check_batch, run_points
 from .sweep_result import METRICS, SweepResult
 
 __all__ = ["sweep", "SweepResult", "Point", "point_metrics", "METRICS", "SCHEDULERS",
@@ -170,16 +167,8 @@ def sweep(case: Case, speed: Sequence[float] | np.ndarray | None = None, *,
     check_case(case)
     speeds = _speeds(case, speed, speed_ratio)
     get_scheme(coupling)
-    scheduler = check_choice("scheduler", scheduler, SCHEDULERS)
-    workers = check_int("workers", workers, 1, 4096)
-    check_callable("progress", progress, "a function progress(done, total), or None")
-    if checkpoint is not None:
-        check_path("checkpoint", checkpoint, "a directory path (str or path-like), or None")
-    if scheduler == "dask" and workers != 1:
-        raise ParameterError("workers", workers, "1 with scheduler='dask' (the Dask cluster "
-                             "sets the parallelism)")
-    if scheduler == "processes" and address is not None:
-        raise ParameterError("address", str(address), "None unless scheduler='dask'")
+    workers, scheduler = check_batch(workers=workers, scheduler=scheduler, address=address,
+                                     checkpoint=checkpoint, progress=progress)
     _check_metrics(metrics, workers, scheduler)
     if scheduler == "processes" and workers > 1:
         _check_main_guard(workers)
