@@ -312,3 +312,18 @@ def test_simulate_and_sweep_refuse_a_rough_case():
     with pytest.raises(ParameterError) as exc:
         simulate_rough(small_case(), speed=50.0)
     assert exc.value.name == "irregularity"
+
+
+def test_rough_csv_tables_hold_plain_numbers_that_read_back_exactly():
+    # the CSV of `maglevsim run rough.toml --out` (cli/output/rough._csv): every cell a plain
+    # number (not "np.float64(...)", which float_format=repr writes under numpy 2), exact
+    import io as _io
+
+    import pandas as pd
+
+    from maglevsim.cli.output.rough import _csv
+
+    df = pd.DataFrame({"a_w": np.array([0.1, 1.0 / 3.0, 2.0e-17])})
+    back = pd.read_csv(_io.StringIO(_csv(df)), index_col=0)
+    assert back["a_w"].dtype == np.float64
+    assert np.array_equal(back["a_w"].to_numpy(), df["a_w"].to_numpy())

@@ -22,9 +22,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..errors import ParameterError
+from ..errors import ParameterError, brief, check_callable, check_choice, check_int, check_path
 from ..runs.result import Result
-from . import points as points
+from . import points
 from .points import _checkpoint_path, _read_checkpoint, _write_checkpoint, point_key
 
 __all__ = ["run_points", "PointKind", "check_batch"]
@@ -367,10 +367,7 @@ def check_batch(*, workers: Any, scheduler: Any, address: Any, checkpoint: Any,
         of 1..4096 (or other than 1 on Dask), an ``address`` without Dask, a ``progress`` that
         is not callable, a ``checkpoint`` that is not a path.
     """
-    from ..errors import ParameterError, brief, check_callable, check_choice, check_int, check_path
-    from .points import SCHEDULERS
-
-    scheduler = check_choice("scheduler", scheduler, SCHEDULERS)
+    scheduler = check_choice("scheduler", scheduler, points.SCHEDULERS)
     workers = check_int("workers", workers, 1, 4096)
     check_callable("progress", progress, "a function progress(done, total), or None")
     if checkpoint is not None:

@@ -29,6 +29,7 @@ Positions equivalent by the mirror symmetry of a span are *not* skipped: the con
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -121,8 +122,6 @@ def blas_single_thread():
     [1.0, 2.0]
     """
     global _CONTROLLER
-    import sys
-
     if _CONTROLLER is None or _CONTROLLER[0] != len(sys.modules):
         from threadpoolctl import ThreadpoolController
 

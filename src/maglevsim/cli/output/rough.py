@@ -28,7 +28,9 @@ ROUGH_PLOTS = (("profile", "profile.png"), ("profile_psd", "profile_psd.png"),
 
 
 def _csv(df) -> str:
-    return str(df.to_csv(float_format=repr))
+    # 17 significant digits read back exactly (float_format=repr writes "np.float64(...)"
+    # under numpy 2); the same format as the bridge tables
+    return str(df.to_csv(float_format="%.17g"))
 
 
 def _single_outputs(res, out: Path, plots: bool, criterion=None) -> None:
