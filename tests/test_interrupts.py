@@ -126,6 +126,12 @@ def wait_until(predicate, timeout: float, step: float = 0.02) -> bool:
     return predicate()
 
 
+#: seconds the workers get to be gone after the signal: a hang guard, not a speed target
+#: (bench/interrupt.py measures how fast; spawned workers still importing numpy and numba on a
+#: loaded machine take seconds to reach the point where they can exit)
+GONE_GUARD = 20.0
+
+
 def assert_gone(procs: list, timeout: float) -> None:
     _, alive = psutil.wait_procs(procs, timeout=timeout)
     alive = [p for p in alive if p.status() != psutil.STATUS_ZOMBIE]
@@ -185,7 +191,7 @@ def test_ctrl_c_while_points_run(slow_case, tmp_path, whom, held):
     line = one_error_line(err)
     assert line.startswith("error: interrupted") and str(ckpt) in line
     assert workers and len(before) < N_SPEEDS
-    assert_gone(workers, 3.0)
+    assert_gone(workers, GONE_GUARD)
     after = {p: os.stat(p).st_mtime_ns for p in glob.glob(str(ckpt / "point-*.json"))}
     assert before.items() <= after.items()  # every finished point kept, untouched
     if whom == "group":  # the rerun resumes: the kept points are not computed again
@@ -208,7 +214,7 @@ def test_ctrl_c_while_workers_start(slow_case, tmp_path, held):
     # (how fast: bench/interrupt.py measures it against the 2 s target; tests assert no
     # wall-clock time, only that it exits at all, within interrupt()'s 20 s hang guard)
     assert one_error_line(err).startswith("error: interrupted")
-    assert_gone(workers, 3.0)
+    assert_gone(workers, GONE_GUARD)
 
 
 API_SCRIPT = """
@@ -255,7 +261,7 @@ def test_workers_exit_with_a_killed_parent(slow_case, tmp_path, held):
     workers = descendants(proc.pid)  # and the resource tracker
     proc.kill()  # SIGKILL, as the OOM killer would
     proc.wait()
-    assert_gone(workers, 5.0)
+    assert_gone(workers, GONE_GUARD)
 
 
 # ---------------------------------------------------------------------------------- writes
